@@ -165,6 +165,23 @@ ELEVATOR_RANGE_DEG = {"c182": (-28.0, 23.0), "c172p": (-28.0, 23.0)}
 #: Full flap (deg) for ``fcs/flap-cmd-norm`` = 1.
 FLAP_FULL_DEG = 30.0
 
+# --- identification (aircraft/identify.py: aero model evaluated at set α, δe, q) ---------------------------
+IC_ALPHA_DEG = _w("ic/alpha-deg", "deg", -90, 90, "initial angle of attack (γ held, θ follows)")
+IC_Q_RADPS = _w("ic/q-rad_sec", "rad/s", -10, 10, "initial body pitch rate")
+IC_BETA_DEG = _w("ic/beta-deg", "deg", -90, 90, "initial sideslip")
+WING_AREA_FT2 = _r("metrics/Sw-sqft", "ft^2", 0, 1e5, "wing reference area S")
+CHORD_FT = _r("metrics/cbarw-ft", "ft", 0, 1e3, "mean aerodynamic chord c̄")
+AERO_RP_X_IN = _r("metrics/aero-rp-x-in", "in", -INF, INF, "AERORP station (x aft)")
+AERO_RP_Z_IN = _r("metrics/aero-rp-z-in", "in", -INF, INF, "AERORP water line (z up)")
+IYY_SLUG_FT2 = _r("inertia/iyy-slugs_ft2", "slug*ft^2", 0, 1e9, "pitch moment of inertia (with payload, fuel)")
+ELEVATOR_POS_RAD = _r("fcs/elevator-pos-rad", "rad", -1, 1, "elevator surface angle (+ TE down)")
+Q_AERO_RADPS = _r("velocities/q-aero-rad_sec", "rad/s", -10, 10, "pitch rate relative to the air")
+CI2VEL_S = _r("aero/ci2vel", "s", 0, INF, "c̄ / (2 V): q̂ = q · ci2vel")
+ALPHADOT_RADPS = _r("aero/alphadot-rad_sec", "rad/s", -INF, INF, "α̇ as JSBSim computes it")
+DRAG_AERO_LBF = _r("forces/fwx-aero-lbs", "lbf", -INF, INF, "aerodynamic drag (wind x, + aft)")
+LIFT_AERO_LBF = _r("forces/fwz-aero-lbs", "lbf", -INF, INF, "aerodynamic lift (wind z, + up)")
+M_AERO_LBFFT = _r("moments/m-aero-lbsft", "lbf*ft", -INF, INF, "aero pitching moment about the CG")
+
 SCALARS: tuple[Prop, ...] = tuple(v for v in dict(globals()).values() if isinstance(v, Prop))
 FAMILIES: tuple[PropFamily, ...] = tuple(v for v in dict(globals()).values() if isinstance(v, PropFamily))
 

@@ -1,50 +1,134 @@
-"""SDRE step cost (Paper I eqs 27–32) in microseconds, and as a ratio to one scipy ARE solve.
+"""Issue 9 (c): the fast finite-horizon SDRE step vs the scipy reference on the states of a real landing.
 
-Run: ``OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/bench_sdre.py``
-(multithreaded BLAS on 5×5 matrices is slower, badly so on a loaded machine).
-Prints the median over repeats; no assertions.
+Run: ``OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/bench_sdre.py [--repeats 3] [--out CSV]``
+
+A c182 engine-out landing (5000 ft → 45 kft, baseline law) gives the states; each becomes Paper I's
+x = [U ft/s, α rad, q rad/s, h ft, θ rad], A(x), B(x) (:class:`guidance.sdc.PaperISDC`) and the
+time-to-go τ to the recorded touchdown. Each row times ``control(A, B, x, τ)`` (eqs 27–32, with the
+guards of :class:`guidance.sdre.FiniteHorizonSDRE`) over all states in flight order: the scipy
+reference, the fast step on the numba kernel and on the numpy path. Timer ``time.process_time``,
+minimum over ``--repeats``; every ratio is taken within this run; the kernel is loaded (or
+compiled) by :func:`guidance.sdre_fast.warm_up` before anything is timed, and that time is
+reported on its own. Accuracy columns: the largest relative Frobenius difference of P(x, t) from
+the reference over the states (an untimed pass). Prints a table and writes it as CSV (atomically).
 """
 
 from __future__ import annotations
 
-import statistics
+import argparse
+import csv
+import os
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
-from scipy.linalg import solve_continuous_are
 
-from guidance.sdc import PaperISDC
-from guidance.sdre import FiniteHorizonSDRE
-from landing.papers.paper1 import Q_PAPER, R_REPRO, S_PAPER, STATE_SCALE
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from guidance import sdre_fast  # noqa: E402
+from guidance.sdc import PaperISDC  # noqa: E402
+from guidance.sdre import FiniteHorizonSDRE  # noqa: E402
+from guidance.sdre_fast import FastFiniteHorizonRiccati, FastFiniteHorizonSDRE  # noqa: E402
+from landing.files import atomic_path  # noqa: E402
+from landing.run import run_scenario  # noqa: E402
+from landing.scenario import Scenario  # noqa: E402
+
+Q = np.diag([1e-7, 1e-7, 1e-5, 1e-7, 1e-5])  # Paper I eq. (62)
+S = np.diag([0.0, 1e7, 0.0, 0.0, 1e7])  # eq. (63)
+SCALE = np.array([100.0, 0.1, 0.1, 1000.0, 0.1])
+CASES = (("R=2e3 negative (law default)", np.array([[2e3]]), "negative"),  # guidance.sdre_law default R
+         ("R=1e8 negative (eq. 61)", np.array([[1e8]]), "negative"),
+         ("R=1e8 positive (eq. 61)", np.array([[1e8]]), "positive"))
 
 
-def _median_us(fn, n: int = 200, repeats: int = 5) -> float:
-    runs = []
+def landing_states():
+    """(A, B, x, τ) along the baseline c182 engine-out landing, in flight order (τ decreasing to 0)."""
+    res = run_scenario(Scenario(aircraft="c182", impairments=("engine-out",), altitude_ft=5000.0,
+                                downrange_ft=45_000.0, airspeed_fps=220.1, controller="baseline"))
+    h = res.history
+    X = np.column_stack([h["airspeed_tas_fps"], h["alpha_rad"], h["q_radps"], h["altitude_agl_ft"],
+                         h["theta_rad"]])
+    m = PaperISDC()
+    t_end = float(h["time_s"][-1])
+    return [(m.A(x), m.B(x), x, t_end - float(t)) for x, t in zip(X, h["time_s"])], res.outcome
+
+
+def make(kind: str, R, variant: str):
+    """The SDRE step object: "reference" (scipy), "numba" or "numpy" (fast step on that kernel)."""
+    if kind == "reference":
+        return FiniteHorizonSDRE(Q, R, S, variant=variant, state_scale=SCALE)
+    sd = FastFiniteHorizonSDRE(Q, R, S, variant=variant, state_scale=SCALE)
+    sd._solver = FastFiniteHorizonRiccati(kernel=kind)  # bench-local choice of the implementation
+    return sd
+
+
+def time_steps(sd, states, repeats: int) -> float:
+    """Minimum over repeats of the process time (s) of one pass of sd.control over the states."""
+    best = float("inf")
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            fn()
-        runs.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(runs)
+        sd.reset()
+        t0 = time.process_time()
+        for A, B, x, tau in states:
+            sd.control(A, B, x, tau)
+        best = min(best, time.process_time() - t0)
+    return best
 
 
-def main() -> None:
-    model = PaperISDC()
-    x = np.array([205.0, 0.02, 0.001, 3000.0, -0.05])
-    A, B = model.A(x), model.B(x)
+def worst_difference(sd, ref, states) -> float:
+    """max over states of ‖P_fast − P_ref‖_F / ‖P_ref‖_F (fresh flight for both)."""
+    sd.reset()
+    ref.reset()
+    worst = 0.0
+    for A, B, _x, tau in states:
+        P, P_ref = sd.riccati(A, B, tau), ref.riccati(A, B, tau)
+        worst = max(worst, float(np.linalg.norm(P - P_ref) / np.linalg.norm(P_ref)))
+    return worst
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, default=Path(__file__).with_name("bench_sdre.csv"))
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    if args.repeats < 1:
+        ap.error(f"--repeats must be >= 1, got {args.repeats}")
+    warm_s = sdre_fast.warm_up()  # kernel load or compile: never inside a timed pass
+    states, outcome = landing_states()
+    kinds = ["numba", "numpy"] if sdre_fast.KERNEL == "numba" else ["numpy"]
+    blas = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
+    print(f"process_time, min of {args.repeats}; OPENBLAS_NUM_THREADS={blas}; load={os.getloadavg()[0]:.2f}; "
+          f"kernel={sdre_fast.KERNEL} {sdre_fast.KERNEL_ERROR}; warm-up {warm_s:.2f} s; "
+          f"{len(states)} states ({outcome})")
+    header = ["case", "implementation", "step_us", "reference_us", "ratio_reference_over_fast",
+              "max_rel_diff_P", "fast_share", "reference_fallbacks", "newton_iterations_per_step"]
+    print(f"{'case':30s} {'impl':6s} {'step_us':>8s} {'ref_us':>8s} {'ratio':>7s} {'max_rel_dP':>10s} "
+          f"{'fast':>6s} {'fallbk':>6s} {'newton':>6s}")
     rows = []
-    are_us = _median_us(lambda: solve_continuous_are(A, B, Q_PAPER, R_REPRO))
-    rows.append(("scipy solve_continuous_are (reference)", are_us))
-    rows.append(("SDC A(x), B(x)", _median_us(lambda: (model.A(x), model.B(x)))))
-    for variant in ("negative", "positive"):
-        sd = FiniteHorizonSDRE(Q_PAPER, R_REPRO, S_PAPER, variant=variant, state_scale=STATE_SCALE)
-        rows.append((f"SDRE step, {variant} P_ss (A, B given)", _median_us(lambda: sd.control(A, B, x, 150.0))))
-        rows.append((f"SDRE step + SDC, {variant} P_ss",
-                     _median_us(lambda: sd.control(model.A(x), model.B(x), x, 150.0))))
-    print(f"{'operation':45s} {'median_us':>10s} {'ratio_to_ARE':>12s}")
-    for name, us in rows:
-        print(f"{name:45s} {us:10.1f} {us / are_us:12.2f}")
+    for name, R, variant in CASES:
+        ref = make("reference", R, variant)
+        fast = {k: make(k, R, variant) for k in kinds}
+        t_ref = time_steps(ref, states, args.repeats)
+        t_fast = {k: time_steps(sd, states, args.repeats) for k, sd in fast.items()}
+        for k, sd in fast.items():
+            st = sd.stats()  # of the last timed pass
+            calls = st["fast_calls"]
+            diff = worst_difference(make(k, R, variant), make("reference", R, variant), states)
+            row = [name, k, t_fast[k] / len(states) * 1e6, t_ref / len(states) * 1e6, t_ref / t_fast[k], diff,
+                   st["fast_fast"] / calls, st["fast_reference_fallbacks"], st["fast_newton_iterations"] / calls]
+            rows.append(row)
+            print(f"{name:30s} {k:6s} {row[2]:8.1f} {row[3]:8.1f} {row[4]:7.2f} {row[5]:10.2e} {row[6]:6.3f} "
+                  f"{row[7]:6.0f} {row[8]:6.2f}", flush=True)
+    with atomic_path(args.out) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header + ["timer", "repeats", "blas_threads_env", "load_1min", "kernel", "warm_up_s"])
+        for r in rows:
+            w.writerow([r[0], r[1]] + [f"{v:.6g}" for v in r[2:]]
+                       + ["process_time", args.repeats, blas, f"{os.getloadavg()[0]:.2f}", sdre_fast.KERNEL,
+                          f"{warm_s:.3f}"])
+    print(f"wrote {args.out}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

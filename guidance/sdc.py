@@ -206,3 +206,57 @@ def divided_difference_sdc(F, x, x_ref, scale, rel_step: float = 1e-6) -> np.nda
             F_p = np.asarray(F(p), dtype=float)
         p_prev, F_prev = p, F_p
     return A
+
+
+def glide_at_alpha(model: PaperISDC, h_ft: float, alpha: float, E=(0.0, 0.0, 0.0),
+                   U0: float | None = None, iterations: int = 30) -> tuple[float, float, float] | None:
+    """(U, θ, δe) of the straight glide (q = 0) at angle of attack α of ``f + B δe + E``, or None.
+
+    ``E = (E_U, E_α, E_q)`` is an added constant in the U̇, α̇, q̇ rows (ft/s², rad/s, rad/s²): the
+    observer's estimate Ê at this α (its bases depend on α and q only). Rows U̇, α̇, q̇ = 0 of
+    Paper I eqs (37), (39), (40) at q = 0, with c = ρS/(2m), c_m = ρSc̄/(2I_yy)::
+
+        δe = −(C_m0 + C_mα α + E_q/(c_m U²)) / C_mδe
+        g sinθ = c U² X(α, δe) + E_U        X = −C_D cosα + C_L sinα
+        g cosθ = c U² Z(α, δe) − E_α U      Z = C_L cosα + C_D sinα  (the α̇ row's C_L)
+
+    so U solves (cU²X + E_U)² + (cU²Z − E_αU)² = g², by Newton from the E = 0 closed form
+    (:func:`_glide_at_alpha`); None if it does not converge to a speed in (10, 1000) ft/s.
+    """
+    ac = model.aircraft
+    E_U, E_a, E_q = (float(e) for e in E)
+    rho = model._rho(h_ft)
+    c = rho * ac.wing_area_ft2 / (2.0 * ac.mass_slug)
+    cm = rho * ac.wing_area_ft2 * ac.chord_ft / (2.0 * ac.iyy_slug_ft2)
+    g = ac.g_fps2
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    kL = model.CLalpha_scale_alpha_row
+    CD = ac.CD0 + ac.CDalpha_per_rad * alpha
+
+    def parts(U):
+        de = -(ac.Cm0 + ac.Cmalpha_per_rad * alpha + E_q / (cm * U * U)) / ac.Cmde_per_rad
+        X = -CD * ca + (ac.CL0 + ac.CLalpha_per_rad * alpha + ac.CLde_per_rad * de) * sa
+        Z = (ac.CL0 + kL * ac.CLalpha_per_rad * alpha + ac.CLde_per_rad * de) * ca + CD * sa
+        return de, c * U * U * X + E_U, c * U * U * Z - E_a * U
+
+    U = float(_glide_at_alpha(model, h_ft, alpha)[0]) if U0 is None else float(U0)
+    for _ in range(iterations):
+        if not 10.0 < U < 1000.0:
+            return None
+        _de, s, k = parts(U)
+        F = s * s + k * k - g * g
+        dU = 1e-4 * U
+        _de2, s2, k2 = parts(U + dU)
+        dF = (s2 * s2 + k2 * k2 - g * g - F) / dU
+        if dF == 0.0 or not math.isfinite(dF):
+            return None
+        step = F / dF
+        U -= step
+        if abs(step) < 1e-9 * U:
+            break
+    else:
+        return None
+    if not 10.0 < U < 1000.0:
+        return None
+    de, s, k = parts(U)
+    return U, math.atan2(s, k), de

@@ -31,11 +31,18 @@ the intended ARE solution. The first call (no warm start) takes ``P_ss`` from sc
 The reference's guards are kept: the same condition-number limit ``cond_max`` on the same two
 matrices, finite-number checks, and :class:`~guidance.sdre.SDRESolveError` when the reference
 fall-back itself fails.
+
+Two implementations of the same fast step: the compiled kernel :mod:`guidance._sdre_kernel`
+(numba; one call per step, compiled once per machine and cached) when numba is importable, else
+the numpy/LAPACK path in this module (~100 small calls per step). ``KERNEL`` says which one
+``kernel="auto"`` picks (``KERNEL_ERROR`` why numba is unavailable); ``stats()`` counts the steps
+each served (``compiled``, ``numpy_path``). :func:`warm_up` loads or compiles the kernel up front.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import scipy.linalg as sla
@@ -43,6 +50,39 @@ from scipy.linalg import lapack
 
 from guidance.sdre import (VARIANTS, FiniteHorizonSDRE, FiniteHorizonSolution, SDRESolveError,
                            finite_horizon_riccati, steady_state_riccati)
+
+try:  # the compiled kernel is optional: without numba the numpy path below serves every step
+    from numba.core.errors import NumbaError as _KernelError
+
+    from guidance import _sdre_kernel as _kernel
+except ImportError as _err:  # numba not installed (or broken): counted in stats() as numpy_path
+    _kernel = None
+    KERNEL_ERROR = f"{type(_err).__name__}: {_err}"
+
+    class _KernelError(Exception):
+        """Stands in for numba's error class when numba is absent (never raised)."""
+else:
+    KERNEL_ERROR = ""
+#: the implementation ``kernel="auto"`` uses: "numba" (compiled) or "numpy"
+KERNEL = "numpy" if _kernel is None else "numba"
+KERNELS = ("auto", "numba", "numpy")
+
+
+def warm_up() -> float:
+    """Load (or, the first time on a machine, compile) the numba kernel; returns the seconds taken
+    (0.0 without numba). Call before timing anything: the first call of a session pays this."""
+    if _kernel is None:
+        return 0.0
+    t0 = time.perf_counter()
+    A = np.array([[0.0, 1.0], [-2.0, -0.5]])
+    B = np.array([[0.0], [1.0]])
+    I2 = np.eye(2)
+    for negative in (True, False):  # the same compiled step serves both variants; expm too
+        P = -I2 if negative else I2
+        _kernel.step(A, B, np.ones(2), np.eye(1), I2, I2, P, P, False, I2, I2, 1.0, negative, 1e14,
+                     1e-13, 1e-10, 0)
+    _kernel.expm(A)
+    return time.perf_counter() - t0
 
 
 def _kron_index(n: int):
@@ -67,13 +107,21 @@ class FastFiniteHorizonRiccati:
 
     newton_rtol: accept ``P_ss`` when the predicted remaining Newton error is below this share of
     ‖P_ss‖_F. ale_rtol: largest accepted relative residual of the ALE (28). max_newton: Newton
-    iterations before falling back to the reference.
+    iterations before falling back to the reference. kernel: "auto" (numba if importable, else
+    numpy), "numba" (refused with ValueError if numba is missing) or "numpy" (this module's path).
     """
 
-    def __init__(self, *, newton_rtol: float = 1e-13, ale_rtol: float = 1e-10, max_newton: int = 6):
+    def __init__(self, *, newton_rtol: float = 1e-13, ale_rtol: float = 1e-10, max_newton: int = 6,
+                 kernel: str = "auto"):
         self.newton_rtol = float(newton_rtol)
         self.ale_rtol = float(ale_rtol)
         self.max_newton = int(max_newton)
+        if kernel not in KERNELS:
+            raise ValueError(f"kernel must be one of {KERNELS}, got {kernel!r}")
+        if kernel == "numba" and _kernel is None:
+            raise ValueError(f"kernel 'numba' is not available ({KERNEL_ERROR}); use 'auto' or 'numpy'")
+        self.kernel = KERNEL if kernel == "auto" else kernel
+        self.kernel_error = ""  # set if the compiled kernel failed at run time (then self.kernel = "numpy")
         self._key = self._ids = None
         self.reset()
 
@@ -81,8 +129,8 @@ class FastFiniteHorizonRiccati:
         """Forget the warm start (a new flight) and zero the statistics."""
         self._P = None
         self._P_prev = None  # the P_ss before self._P, for the linear extrapolation of the start
-        self._stats = {"calls": 0, "fast": 0, "cold_starts": 0, "newton_iterations": 0,
-                       "reference_fallbacks": 0}
+        self._stats = {"calls": 0, "fast": 0, "compiled": 0, "numpy_path": 0, "cold_starts": 0,
+                       "newton_iterations": 0, "reference_fallbacks": 0}
         self.last_fallback_reason = ""
 
     def stats(self) -> dict:
@@ -102,10 +150,13 @@ class FastFiniteHorizonRiccati:
         T = np.ones(n) if state_scale is None else np.asarray(state_scale, dtype=float)
         c = float(np.max(np.abs(R)))
         TT = np.outer(T, T)
+        self._T = np.ascontiguousarray(T, dtype=float)
         self._T_col = T[:, None]
         self._A_scale = T[None, :] / T[:, None]  # T⁻¹ A T, elementwise
-        self._Qz, self._Sz, self._Rz = Q * TT / c, S * TT / c, R / c
-        self._Rz_inv = np.linalg.inv(self._Rz)
+        # C-ordered float64 throughout: the compiled kernel has one specialization (no mid-flight compile)
+        self._Qz, self._Sz, self._Rz = (np.ascontiguousarray(M, dtype=float)
+                                        for M in (Q * TT / c, S * TT / c, R / c))
+        self._Rz_inv = np.ascontiguousarray(np.linalg.inv(self._Rz))
         self._back, self._E_back = c / TT, TT
         self._ia, self._ib = _kron_index(n)
         self._pad = np.zeros(n * n + 1)
@@ -144,16 +195,26 @@ class FastFiniteHorizonRiccati:
             raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
         n = A.shape[0]
         if (A.ndim != 2 or B.ndim != 2 or A.shape != (n, n) or B.shape[0] != n or not math.isfinite(tau)
-                or tau < 0.0 or not math.isfinite(float(A.sum()) + float(B.sum()))):  # NaN/inf propagate
+                or tau < 0.0 or (self.kernel != "numba"  # the kernel checks A, B itself (status 1)
+                                 and not math.isfinite(float(A.sum()) + float(B.sum())))):  # NaN/inf propagate
             return self._reference(A, B, Q, R, S, tau, variant, cond_max, state_scale, "input checks")
         self._setup(Q, R, S, variant, state_scale, n)
         try:
-            out = self._fast(A, B, tau, variant, cond_max)
+            out = None
+            if self.kernel == "numba":
+                try:
+                    out = self._compiled(A, B, tau, variant, cond_max)
+                except _KernelError as err:  # kernel would not compile/load here: numpy path from now on
+                    self.kernel = "numpy"
+                    self.kernel_error = f"{type(err).__name__}: {err}"[:300]
+            if out is None:
+                out = self._fast(A, B, tau, variant, cond_max)
         except (FloatingPointError, ZeroDivisionError, ValueError, np.linalg.LinAlgError) as err:
             out = f"fast path raised {type(err).__name__}: {err}"  # e.g. under np.errstate(raise)
         if isinstance(out, str):
             return self._reference(A, B, Q, R, S, tau, variant, cond_max, state_scale, out)
         self._stats["fast"] += 1
+        self._stats["compiled" if self.kernel == "numba" else "numpy_path"] += 1
         return out
 
     def _reference(self, A, B, Q, R, S, tau, variant, cond_max, state_scale, why):
@@ -167,22 +228,53 @@ class FastFiniteHorizonRiccati:
             self._P = sol.P_ss / self._back  # warm start for the next call (scaled P_ss)
         return sol
 
+    def _start(self, Az, Bz, variant):
+        """Newton's start: the warm start (extrapolated), or scipy's ARE on a cold start; or a reason string."""
+        P = self._P
+        if P is None:  # cold start: P_ss exactly as the reference computes it (scipy ARE)
+            self._stats["cold_starts"] += 1
+            try:
+                return steady_state_riccati(Az, Bz, self._Qz, self._Rz, variant)  # eq. (27)
+            except SDRESolveError as err:
+                return f"cold-start ARE: {err}"
+        if self._P_prev is not None:  # linear extrapolation along the flight: start error O(Δx²)
+            return 2.0 * P - self._P_prev
+        return P
+
+    def _compiled(self, A, B, tau, variant, cond_max):
+        """The fast solve in the numba kernel (one call), or a string saying why it must fall back."""
+        A = np.ascontiguousarray(A)  # one compiled specialization: C-ordered float64
+        B = np.ascontiguousarray(B)
+        P, P_prev = self._P, self._P_prev
+        if P is None:
+            P = self._start(A * self._A_scale, B / self._T_col, variant)  # cold start: scipy's ARE
+            if isinstance(P, str):
+                return P
+        status, P_out, Pss_out, E_out, A_cl, P, iters, cond = _kernel.step(
+            A, B, self._T, self._Rz_inv, self._Qz, self._Sz, P, P if P_prev is None else P_prev,
+            P_prev is not None, self._back, self._E_back, tau, variant == "negative", float(cond_max),
+            self.newton_rtol, self.ale_rtol, self.max_newton)
+        self._stats["newton_iterations"] += iters
+        if status:
+            why = _kernel.STATUS.get(status, f"kernel status {status}")
+            if status == 4:
+                why += f" in {self.max_newton} iterations"
+            elif 7 <= status <= 9:
+                why += f" (cond {cond:.3g} > {cond_max:.3g})"
+            return why
+        self._P_prev, self._P = self._P, P
+        return FiniteHorizonSolution(P_out, Pss_out, E_out, A_cl, tau)
+
     def _fast(self, A, B, tau, variant, cond_max):
-        """The fast solve, or a string saying why it must fall back."""
+        """The fast solve on the numpy path, or a string saying why it must fall back."""
         Az = A * self._A_scale  # T⁻¹ A T
         Bz = B / self._T_col  # T⁻¹ B
         Rinv, Qz = self._Rz_inv, self._Qz
         RinvBt = Rinv @ Bz.T
         G = Bz @ RinvBt  # B R⁻¹ Bᵀ
-        P = self._P
-        if P is None:  # cold start: P_ss exactly as the reference computes it (scipy ARE)
-            self._stats["cold_starts"] += 1
-            try:
-                P = steady_state_riccati(Az, Bz, Qz, self._Rz, variant)  # eq. (27)
-            except SDRESolveError as err:
-                return f"cold-start ARE: {err}"
-        elif self._P_prev is not None:  # linear extrapolation along the flight: start error O(Δx²)
-            P = 2.0 * P - self._P_prev
+        P = self._start(Az, Bz, variant)
+        if isinstance(P, str):
+            return P
         # Newton–Kleinman with a measured stop: the factors of L(A_cl) solve the ALE (28) and, transposed,
         # one more Newton step at the same P; P is accepted when that step is below newton_rtol·‖P‖.
         for k in range(self.max_newton + 1):

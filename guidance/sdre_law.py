@@ -15,10 +15,11 @@ observer (eqs 4–9) learns the design-model-to-plant mismatch online and ``−B
 with ``adaptation=False`` the observer still runs (its estimate is reported) but is not fed
 back.
 
-:class:`SDREPathLaw` is the path-following variant for landings at a commanded downrange
-(issue 3 item 4, partial): an online-planned glide line, a reference equilibrium glide solved on
-the design model plus the observer's estimate, the SDRE on the error state, and a sink-rate
-flare; :func:`make_sdre_path` is its ``landing.laws`` factory.
+:class:`SDREPathLaw` is the landing variant (issue 3 item 4): an approach planned online
+(:mod:`guidance.approach`: flap setting, energy line to a key point, stabilized final, flare gate),
+a reference equilibrium glide solved on the design model plus the observer's estimate, the SDRE on
+the error state, and a sink-rate flare; ``landing.sdre_setup.make_sdre`` is its ``landing.laws``
+factory (design models, planning polars, reachability before flight).
 
 Never imports JSBSim. A failed Riccati solve falls back to the last good gain (counted in
 ``stats()``); with no good gain, or a non-finite state, it raises :class:`LawFailure`.
@@ -33,6 +34,7 @@ import numpy as np
 
 from aircraft.c182_roskam import C182, LongitudinalAircraft
 from aircraft.units import DEG_TO_RAD, RAD_TO_DEG
+from guidance.approach import ApproachPlan, FlapConfig, GlidePolar, plan_approach, tas_fps
 from guidance.base import Command, LawFailure
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
 from guidance.sdc import PaperISDC
@@ -210,119 +212,232 @@ def _phi_aq_row(x):
     return np.array([1.0, x[1], x[2]])
 
 
+#: c182 flap settings (JSBSim detents 0/10/20/30 deg). Speeds: glide band from JSBSim's best glide
+#: (80 KCAS clean, Facts of the brief) to the 110 KCAS touchdown-window limit of issue 3; flap extension
+#: below V_FE (C182 POH: 140 KIAS for 10°, 95 KIAS beyond). float_ft: flare gate (35 ft) to touchdown.
+C182_FLAPS = (
+    FlapConfig(0.0, 82.0, 125.0, 70.0, 999.0, 800.0),
+    FlapConfig(10.0, 80.0, 115.0, 70.0, 140.0, 800.0),
+    FlapConfig(20.0, 76.0, 105.0, 70.0, 105.0, 800.0),
+    FlapConfig(30.0, 74.0, 105.0, 70.0, 105.0, 800.0),
+)
+
+
 @dataclass(frozen=True)
 class SDREPathConfig:
-    """Options of :class:`SDREPathLaw`. Gains were tuned on one JSBSim case (c182, 5000 ft → 50 kft)."""
+    """Options of :class:`SDREPathLaw`.
+
+    models: {flaps_deg: LongitudinalAircraft} — the design model of each flap setting (default:
+    Roskam's c182 for every setting; the observer learns the rest). flaps: the settings the planner
+    may choose from. flaps_deg: force one (None: the planner chooses).
+    """
 
     aircraft: LongitudinalAircraft = field(default=C182)
+    models: dict | None = None
+    polars: dict | None = None  # {flaps_deg: GlidePolar}: the planner's glides (reach, speeds, final angle)
+    flaps: tuple = C182_FLAPS
+    flaps_deg: float | None = None
     rate_hz: float = 10.0
     adaptation: bool = True
-    aim_short_ft: float = 2700.0  # the glide line aims this far short of the target (the flare floats)
+    h_key_ft: float = 400.0  # start of the final approach (main-wheel height)
     flare_height_ft: float = 35.0  # main-wheel height where the flare starts
     touchdown_sink_fps: float = 1.5
+    flare_gamma_feedforward: bool = True
+    flare_alpha_filter_s: float = 1.0
+    flare_pitch_max_deg: float = 9.0  # below the tail-strike attitude (c172p's tail touched at 11.3°)
     k_sink_deg_per_fps: float = 1.0
     ki_sink_deg_per_fps_s: float = 0.6
-    min_reference_speed_fps: float = 120.0
     Q_diag: tuple = (1 / 5.0 ** 2, 1 / 0.05 ** 2, 1 / 0.05 ** 2, 1e-8, 1 / 0.02 ** 2)
+    flare_Q_diag: tuple = (1 / 5.0 ** 2, 1.0, 1 / 0.05 ** 2, 1e-8, 1 / 0.003 ** 2)
     R_weight: float = 1 / 0.02 ** 2
     K2_diag: tuple = (1e-1, 1.0, 1.0, 1e-1, 1e-1)
     gamma: float = 1e-2
     sigma: float = 1e-4
     elevator_min_deg: float = -28.0
     elevator_max_deg: float = 23.0
-    alpha_range_rad: tuple = (-0.05, 0.2)
 
     def __post_init__(self):
-        for name in ("Q_diag", "K2_diag"):
+        for name in ("Q_diag", "flare_Q_diag", "K2_diag"):
             v = getattr(self, name)
             if len(v) != 5:
                 raise InputError(name, v, "5 numbers (one per state U, alpha, q, h, theta)")
             for i, vi in enumerate(v):
                 finite(f"{name}[{i}]", vi, lo=0.0)
-        for name in ("rate_hz", "R_weight", "gamma", "flare_height_ft", "touchdown_sink_fps",
-                     "min_reference_speed_fps"):
+        for name in ("rate_hz", "R_weight", "gamma", "flare_height_ft", "touchdown_sink_fps", "h_key_ft"):
             finite(name, getattr(self, name), lo=0.0, lo_open=True)
-        finite("aim_short_ft", self.aim_short_ft, lo=0.0)
         finite("sigma", self.sigma, lo=0.0)
+        if self.h_key_ft <= self.flare_height_ft:
+            raise InputError("h_key_ft", self.h_key_ft, f"above flare_height_ft = {self.flare_height_ft}")
+        if self.flaps_deg is not None:
+            choice("flaps_deg", self.flaps_deg, tuple(c.flaps_deg for c in self.flaps))
+
+    def design_models(self) -> dict:
+        return dict(self.models) if self.models else {c.flaps_deg: self.aircraft for c in self.flaps}
+
 
 
 class SDREPathLaw(_SDREReporting):
-    """Paper I's finite-horizon SDRE flying an online-planned glide line, then a sink-rate flare.
+    """Paper I's finite-horizon SDRE flying a planned engine-out approach, then a sink-rate flare.
 
-    Glide: the path is the straight line from the current position to the aim point
-    (``aim_short_ft`` before the target, at flare height), replanned at every update; its
-    flight-path angle γ_c (clipped to what the design model can glide) fixes a reference
-    equilibrium glide x_r = [U_r, α_r, 0, h, γ_c + α_r] with elevator δe_r. With
-    ``adaptation=True`` that equilibrium is solved on the design model **plus the observer's
-    estimate Ê** (eqs 4–9, bases [1, α] in U̇ and [1, α, q] in α̇, q̇), so the reference learns the
-    design-model-to-plant mismatch; ``−B⁺Ê`` is added as in Paper I. The SDRE (eqs 27–32, negative
-    P_ss variant, S = 0) regulates x − x_r with the exact divided-difference SDC of
-    ``f(x) + B(x) δe_r`` about x_r and time-to-go = distance to the aim point / ground speed.
-    Flare (main wheels below ``flare_height_ft``): pitch command from the sink error against
-    max(touchdown sink, h/τ) (P + I), flown by the same SDRE about [U, α, 0, h, θ_c].
-    No reachability check yet (targets outside the glide range are flown at the clipped γ).
+    Plan (:func:`guidance.approach.plan_approach`, at reset, on the planning polars): flap setting,
+    flare gate ``x_target − float``, key point, key energy ``E_key = h_key + U_app²/2g``. The flap is
+    commanded once below its extension speed; the design model follows the surface.
+
+    Glide (until E ≤ E_key or past the key point): the energy line from (x, E) to the key point asks
+    for γ_c = −atan((E − E_key)/(x_key − x)); the planning polar gives the speed in the setting's band
+    that glides at γ_c. The key point moves with the speed the final will start from (the
+    deceleration to V_app spends energy at the polar's mean angle over [V_app, U]).
+    Final: the approach speed V_app (stabilized; the path as the polar predicted it).
+
+    The speed U_c fixes the reference equilibrium glide x_r = [U_c, α_r, 0, h, γ_r + α_r]: with
+    ``adaptation=True`` solved on the design model **plus the observer's estimate Ê** (eqs 4–9,
+    bases [1, α] in U̇ and [1, α, q] in α̇, q̇; :func:`guidance.sdc.glide_at_alpha`), so the
+    reference learns the design-model-to-plant mismatch. The control is Paper I's
+    ``δe = δe_r − K(x, t)(x − x_r) − B⁺Ê`` (eqs 27–32 on the error, negative P_ss variant, S = 0, and
+    the adaptive term of §2.2), δe_r the design model's own q̇ = 0 elevator at x_r (the mismatch is
+    cancelled once, by −B⁺Ê); the SDC is the exact divided difference of ``f(x) + B(x) δe_r`` about
+    x_r; time-to-go = distance to the gate / ground speed.
+
+    Flare (main wheels below ``flare_height_ft``): sink command max(touchdown sink, h/τ); pitch
+    command θ_c = α_f − asin(ṡ_c/U) + P·(ṡ − ṡ_c) + I (α_f: α low-passed, so the path flattens at
+    the α the aircraft needs as it slows), capped at ``flare_pitch_max_deg``; flown by the SDRE with
+    ``flare_Q_diag`` about [U, α, 0, h, θ_c].
     """
 
     name = "sdre-path"
 
     def __init__(self, config: SDREPathConfig | None = None):
-        from guidance.sdc import divided_difference_sdc, glide_gamma_range, glide_trim
+        from guidance.sdc import divided_difference_sdc
 
-        self._dd_sdc, self._glide_range, self._glide_trim = divided_difference_sdc, glide_gamma_range, glide_trim
+        self._dd_sdc = divided_difference_sdc
         self.config = c = config or SDREPathConfig()
         self.rate_hz = c.rate_hz
         self.name = "sdre-path" if c.adaptation else "sdre-path-noadapt"
         self._scale = np.array([100.0, 0.1, 0.1, 1000.0, 0.1])
         self._sdre = FiniteHorizonSDRE(np.diag(c.Q_diag), np.array([[c.R_weight]]), np.zeros((5, 5)),
                                        variant="negative", state_scale=self._scale)
+        self._sdre_flare = FiniteHorizonSDRE(np.diag(c.flare_Q_diag), np.array([[c.R_weight]]), np.zeros((5, 5)),
+                                             variant="negative", state_scale=self._scale)
         chans = [Channel(0, _phi_U_row, c.gamma, c.sigma, "U"), Channel(1, _phi_aq_row, c.gamma, c.sigma, "alpha"),
                  Channel(2, _phi_aq_row, c.gamma, c.sigma, "q")]
         self._observer = ModifiedStateObserver(np.array(c.K2_diag), chans)
-        self._model = PaperISDC(c.aircraft)
+        self._models = {k: PaperISDC(ac) for k, ac in c.design_models().items()}
+        self._model = self._models[min(self._models)]
+        self.plan = None
         self._internals: dict = {}
         self._stats: dict = {}
 
+    # -- planning --------------------------------------------------------------------------
+    def plan_for(self, state: AircraftState, target: LandingTarget):
+        """The approach plan from ``state`` to ``target``, or ``(lo, hi)`` reachable downrange (ft)."""
+        c = self.config
+        if not c.polars:
+            raise LawFailure("no planning polars given (SDREPathConfig.polars)")
+        return plan_approach(c.polars, c.flaps, x_ft=state.downrange_ft, h_wheel_ft=state.wheel_height_ft,
+                             U_fps=state.airspeed_tas_fps, x_target_ft=target.downrange_ft,
+                             h_key_ft=c.h_key_ft, h_flare_ft=c.flare_height_ft, flaps_deg=c.flaps_deg)
+
     def reset(self, state: AircraftState, target: LandingTarget) -> None:
         c = self.config
-        self._model = PaperISDC(c.aircraft, field_elevation_ft=target.field_elevation_ft)
+        self._models = {k: PaperISDC(ac, field_elevation_ft=target.field_elevation_ft)
+                        for k, ac in c.design_models().items()}
         x = SDRELaw.paper_state(state)
         if not np.all(np.isfinite(x)):
             raise LawFailure(f"non-finite state at reset: {x}")
-        self._x_aim = target.downrange_ft - c.aim_short_ft
-        self._gamma_lo, self._gamma_hi = self._glide_range(self._model, x[3], c.alpha_range_rad)
+        plan = self.plan_for(state, target)
+        if not isinstance(plan, ApproachPlan):
+            raise LawFailure(f"target {target.downrange_ft:.0f} ft outside the reachable "
+                             f"{plan[0]:.0f}-{plan[1]:.0f} ft")
+        self.plan = plan
+        self._polars = c.polars
+        self._flaps_in = min(self._models)  # the setting the aircraft flies now (its design model)
+        self._model = self._models[self._flaps_in]
         self._observer.reset(x)
         self._sdre.reset()
+        self._sdre_flare.reset()
         self._t_last, self._x_last = state.time_s, x
         self._u_last = state.elevator_deg * DEG_TO_RAD
         self._z = None
         self._flaring = False
+        self._final = False
         self._sink_i = 0.0
-        self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0}
+        self._flap_cmd = None
+        self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0,
+                       "plan_flaps_deg": float(plan.config.flaps_deg), "plan_x_gate_ft": plan.x_gate_ft,
+                       "plan_x_key_ft": plan.x_key_ft, "plan_E_key_ft": plan.E_key_ft,
+                       "plan_reach_min_ft": plan.window_ft[0], "plan_reach_max_ft": plan.window_ft[1],
+                       "plan_x0_ft": state.downrange_ft,
+                       "plan_E0_ft": state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * c.aircraft.g_fps2)}
 
-    def _learned_trim(self, h, gamma, z0):
-        """(U, α, δe) of the glide at γ on f + B δe + Ê (rows U̇, α̇, q̇ zero), or None."""
-        from scipy.optimize import fsolve
+    # -- equilibria ------------------------------------------------------------------------
+    def _glide(self, h, alpha):
+        """(U, θ, δe) of the equilibrium glide at α on the design model (+ Ê with adaptation), or None.
 
-        m, obs = self._model, self._observer
+        The observer's bases in the U̇, α̇, q̇ rows depend on α and q only, so at q = 0 Ê is a
+        function of α alone and the learned glides form a one-parameter family in α.
+        """
+        from guidance.sdc import glide_at_alpha
 
-        def res(z):
-            if not 30.0 < z[0] < 600.0:
-                return [1e3, 1e3, 1e3]
-            xx = np.array([z[0], z[1], 0.0, h, gamma + z[1]])
-            d = m.f(xx) + m.B(xx)[:, 0] * z[2] + obs.E_hat(xx)
-            return [d[0] / 10.0, d[1], d[2]]
+        E = self._observer.E_hat(np.array([0.0, alpha, 0.0, h, 0.0]))[:3] if self.config.adaptation else (0.0, 0.0, 0.0)
+        return glide_at_alpha(self._model, h, alpha, E)
 
-        z, _info, ier, _msg = fsolve(res, z0, full_output=True)
-        if ier == 1 and 60.0 < z[0] < 400.0 and abs(z[1]) < 0.25:
-            return z
-        return None
+    def _alpha_where(self, fn, lo=-0.08, hi=0.3):
+        """The α in [lo, hi] where fn(α) changes sign (brentq), or the end nearer to zero."""
+        from scipy.optimize import brentq
 
+        flo, fhi = fn(lo), fn(hi)
+        if not (math.isfinite(flo) and math.isfinite(fhi)):
+            return None
+        if flo * fhi > 0:
+            return lo if abs(flo) < abs(fhi) else hi
+        return brentq(fn, lo, hi, xtol=1e-8)
+
+    def _reference(self, h, U_r):
+        """(U, α, δe, γ): the (learned) equilibrium glide flown at airspeed U_r."""
+        def fn(a):
+            r = self._glide(h, a)
+            return math.nan if r is None else r[0] - U_r
+
+        a = self._alpha_where(fn)
+        r = None if a is None else self._glide(h, a)
+        if r is None:
+            return self._fallback(U_r)
+        self._z = (r[0], a, r[2], r[1] - a)
+        return self._z
+
+    def _speed_for(self, polar, h, gamma_c, U_lo, U_hi):
+        """The speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper)."""
+        from scipy.optimize import brentq
+
+        g_lo, g_hi = polar.gamma_rad(h, U_lo) - gamma_c, polar.gamma_rad(h, U_hi) - gamma_c
+        if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
+            return U_lo
+        if g_hi >= 0.0:  # even the fastest is shallower
+            return U_hi
+        return brentq(lambda U: polar.gamma_rad(h, U) - gamma_c, U_lo, U_hi, xtol=1e-3)
+
+    def _fallback(self, U_r):
+        self._stats["learned_trim_fallbacks"] += 1
+        if self._z is None:
+            raise LawFailure(f"no equilibrium glide at {U_r:.1f} ft/s")
+        return self._z
+
+    # -- the law ---------------------------------------------------------------------------
     def update(self, t_s: float, state: AircraftState) -> Command:
-        c = self.config
+        c, p = self.config, self.plan
         x = SDRELaw.paper_state(state)
         if not np.all(np.isfinite(x)):
             raise LawFailure(f"non-finite state at t = {t_s:.2f} s: {x}")
+        cfg = p.config
+        # flaps: commanded once below their extension speed; the design model follows the surface
+        if cfg.flaps_deg > 0 and self._flap_cmd is None and state.airspeed_kcas <= cfg.v_flap_extend_kcas:
+            self._flap_cmd = cfg.flaps_deg
+        if self._flap_cmd is not None and self._flaps_in != cfg.flaps_deg and state.flaps_deg >= cfg.flaps_deg - 0.5:
+            self._flaps_in = cfg.flaps_deg
+            self._model = self._models[cfg.flaps_deg]
+            self._z = None
         m = self._model
+        g = m.aircraft.g_fps2
         try:
             dt = t_s - self._t_last
             if dt > 0:
@@ -331,43 +446,70 @@ class SDREPathLaw(_SDREReporting):
             B = m.B(x)
             hw, X = state.wheel_height_ft, state.downrange_ft
             gs = max(state.ground_speed_fps, 1.0)
+            E = hw + x[0] * x[0] / (2.0 * g)
             if not self._flaring and hw <= c.flare_height_ft:
                 self._flaring = True
                 self._theta0 = state.theta_rad
                 self._tau_flare = hw / max(state.sink_rate_fps, 3.0)
                 self._de0 = self._u_last
+                self._alpha_f = state.alpha_rad
+            # the key point moves with the speed the final starts from: decelerating from U to V_app on the
+            # final spends energy at the polar's mean glide angle over [V_app, U] — steeper than V_app's own
+            # when the drag rises fast with speed (full flap) — and, with the pull-up's transient, never
+            # less than V_app's (measured: clean finals from 100 kt fly V_app's angle)
+            pol = self._polars[self._flaps_in]
+            h_fin = 0.5 * (p.h_key_ft + c.flare_height_ft)
+            g_mean = float(np.mean([pol.gamma_rad(h_fin, u) for u in np.linspace(p.U_app_fps, max(x[0], p.U_app_fps), 5)]))
+            g_fin = min(g_mean, p.gamma_app_rad)
+            E_gate = c.flare_height_ft + p.U_app_fps ** 2 / (2.0 * g)
+            x_key = p.x_gate_ft - (p.E_key_ft - E_gate) / math.tan(-g_fin)
+            if not self._final and (E <= p.E_key_ft or X >= x_key):
+                self._final = True
             if not self._flaring:
-                gamma_c = -math.atan2(hw - c.flare_height_ft, max(self._x_aim - X, 200.0))
-                gamma_c = min(max(gamma_c, self._gamma_lo), self._gamma_hi)
-                tr = self._glide_trim(m, x[3], gamma_c, alpha_range=c.alpha_range_rad)
-                if tr is None:
-                    raise LawFailure(f"no design-model glide at gamma {gamma_c * RAD_TO_DEG:.2f} deg")
-                z = np.array([tr.U_fps, tr.alpha_rad, tr.delta_e_rad])
-                if c.adaptation:
-                    zl = self._learned_trim(x[3], gamma_c, z if self._z is None else self._z)
-                    if zl is not None:
-                        self._z = zl
-                    else:  # keep the last learned trim (or the design one before any)
-                        self._stats["learned_trim_fallbacks"] += 1
-                    if self._z is not None:
-                        z = self._z
-                x_r = np.array([max(z[0], c.min_reference_speed_fps), z[1], 0.0, x[3], gamma_c + z[1]])
-                de_r = float(z[2])
+                if self._final:  # stabilized final: the approach speed, the path as it comes
+                    gamma_c = p.gamma_app_rad
+                    v_lo = v_hi = cfg.v_approach_kcas
+                else:  # energy line to the key point; the planning polar gives the speed that flies it
+                    gamma_c = -math.atan2(E - p.E_key_ft, max(x_key - X, 300.0))
+                    v_lo, v_hi = cfg.v_glide_min_kcas, cfg.v_glide_max_kcas
+                if self._flaps_in != cfg.flaps_deg:  # slow down to extend the flap
+                    v_hi = max(v_lo, min(v_hi, cfg.v_flap_extend_kcas - 5.0))
+                U_c = self._speed_for(self._polars[self._flaps_in], x[3], gamma_c,
+                                      tas_fps(m, x[3], v_lo), tas_fps(m, x[3], v_hi))
+                U_r, a_r, _de_learned, g_r = self._reference(x[3], U_c)
+                x_r = np.array([U_r, a_r, 0.0, x[3], g_r + a_r])
+                # feedforward: the design model's own q̇ = 0 elevator at x_r; the mismatch is cancelled once,
+                # by the adaptive term −B⁺Ê (Paper I §2.2), not again inside the reference
+                ac = m.aircraft
+                de_r = -(ac.Cm0 + ac.Cmalpha_per_rad * a_r) / ac.Cmde_per_rad
                 A = self._dd_sdc(lambda xx: m.f(xx) + m.B(xx)[:, 0] * de_r, x, x_r, self._scale)
-                tau = max((self._x_aim - X) / gs, 1.0)
+                tau = max((p.x_gate_ft - X) / gs, 1.0)
                 sink_c = math.nan
             else:
                 sink_c = max(c.touchdown_sink_fps, hw / self._tau_flare)
                 err = state.sink_rate_fps - sink_c
                 self._sink_i += c.ki_sink_deg_per_fps_s * err * dt * DEG_TO_RAD if dt > 0 else 0.0
-                theta_c = self._theta0 + c.k_sink_deg_per_fps * err * DEG_TO_RAD + self._sink_i
+                if c.flare_gamma_feedforward:
+                    # θ = γ + α: the path that gives sink_c, at the (filtered) α the aircraft needs as it slows
+                    k_f = min(dt / c.flare_alpha_filter_s, 1.0) if dt > 0 else 0.0
+                    self._alpha_f += k_f * (x[1] - self._alpha_f)
+                    theta_ff = self._alpha_f - math.asin(min(sink_c / max(x[0], 1.0), 0.5))
+                else:
+                    theta_ff = self._theta0
+                theta_c = theta_ff + c.k_sink_deg_per_fps * err * DEG_TO_RAD + self._sink_i
+                theta_max = c.flare_pitch_max_deg * DEG_TO_RAD  # tail clearance
+                if theta_c > theta_max:  # hold the cap; stop winding the integrator up against it
+                    self._sink_i -= theta_c - theta_max
+                    theta_c = theta_max
                 x_r = np.array([x[0], x[1], 0.0, x[3], theta_c])
                 de_r = self._de0
                 A = m.A(x)
                 tau = 5.0
                 gamma_c = math.nan
-            u_fb = -float((self._sdre.gain(A, B, tau) @ (x - x_r))[0])  # Paper I eq. (32) on x − x_r
-            u_ad = float(adaptive_control(B, self._observer.E_hat(x))[0]) if c.adaptation else 0.0
+            sdre = self._sdre_flare if self._flaring else self._sdre
+            u_fb = -float((sdre.gain(A, B, tau) @ (x - x_r))[0])  # Paper I eq. (32) on x − x_r
+            E_hat = self._observer.E_hat(x)
+            u_ad = float(adaptive_control(B, E_hat)[0]) if c.adaptation else 0.0
         except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError) as err:
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
         u = de_r + u_fb + u_ad
@@ -385,16 +527,11 @@ class SDREPathLaw(_SDREReporting):
             "elevator_ref_deg": de_r * RAD_TO_DEG,
             "elevator_ad_deg": u_ad * RAD_TO_DEG,
             "sink_cmd_fps": 0.0 if math.isnan(sink_c) else float(sink_c),
-            "flaring": float(self._flaring),
+            "energy_ft": float(E),
+            "alpha_ref_deg": float(x_r[1] * RAD_TO_DEG),
+            "E_U_hat_fps2": float(E_hat[0]),  # the observer's estimate of the design-model mismatch (eq. 5)
+            "E_alpha_hat_radps": float(E_hat[1]),
+            "E_q_hat_radps2": float(E_hat[2]),
+            "phase": 2.0 if self._flaring else (1.0 if self._final else 0.0),
         }
-        return Command(elevator_deg=u * RAD_TO_DEG)
-
-
-
-def make_sdre_path(scenario, plant) -> SDREPathLaw:
-    """Law factory (``factory(scenario, plant) -> law``) for :class:`SDREPathLaw`; c182 only."""
-    from landing.laws import Unreachable
-
-    if scenario.aircraft != "c182":
-        raise Unreachable(f"sdre has a design model for the c182 only (no {scenario.aircraft} identification yet)")
-    return SDREPathLaw(SDREPathConfig(adaptation=bool(scenario.adaptation), rate_hz=scenario.law_rate_hz))
+        return Command(elevator_deg=u * RAD_TO_DEG, flaps_deg=self._flap_cmd)

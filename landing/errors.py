@@ -38,5 +38,5 @@ def finite(field: str, value, *, lo: float | None = None, hi: float | None = Non
 def choice(field: str, value, allowed: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``allowed``, else raise InputError."""
     if value not in allowed:
-        raise InputError(field, value, "one of " + ", ".join(allowed))
+        raise InputError(field, value, "one of " + ", ".join(f"{a:g}" if isinstance(a, float) else str(a) for a in allowed))
     return value

@@ -12,7 +12,7 @@ import importlib
 LAWS: dict[str, str] = {
     "baseline": "guidance.baseline:make_baseline",
     "sosm": "guidance.sosm_law:make_sosm",
-    "sdre": "guidance.sdre_law:make_sdre_path",
+    "sdre": "landing.sdre_setup:make_sdre",
 }
 
 

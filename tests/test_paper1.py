@@ -129,7 +129,7 @@ def test_printed_R_does_not_land_in_400s():
 
 @pytest.mark.slow
 def test_reproduce_writes_figures_and_csv(tmp_path):
-    md = paper1.reproduce(tmp_path)
+    md = paper1.reproduce(tmp_path, jsbsim=False)  # the JSBSim part: tests/test_sdre_path.py
     names = {p.name for p in tmp_path.iterdir()}
     for fig in range(1, 11):
         assert any(n.startswith(f"paper1_fig{fig}_") and n.endswith(".png") for n in names), fig

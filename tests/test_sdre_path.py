@@ -1,57 +1,119 @@
-"""SDREPathLaw on real JSBSim (c182, engine out): the one acceptance case it meets, and the
-observer's effect. The rest of the issue-3 acceptance matrix is not met yet (numbers in
-/work/notes/issue-3.md); it is not asserted here.
+"""Paper I's SDRE + observer landing JSBSim aircraft engine out at a commanded downrange (issue 3).
+
+Real JSBSim, the registered ``"sdre"`` law through ``landing.run.run_scenario`` (the CLI's path).
+Bounds are issue 3's acceptance: mains first, sink ≤ 3 ft/s, |downrange error| ≤ 300 ft. The
+reachable windows are checked against the engine-out glides measured independently on JSBSim
+1.3.3 (the brief and issue 3: from 220.1 ft/s, max ≈ 57.6 kft from 5000 ft, 47.1 kft from 4000 ft,
+36.7 kft from 3000 ft; full flap ≈ 40.5 kft from 5000 ft).
 """
 
 import math
 
 import numpy as np
+
 import pytest
 
-from guidance.sdre_law import SDREPathConfig, SDREPathLaw, make_sdre_path
+from guidance.sdre_law import SDREPathConfig, SDREPathLaw
 from landing.errors import InputError
-from landing.judge import LIMITS
-from landing.laws import Unreachable
-from landing.loop import fly
-from landing.run import build_plant
+from landing.run import run_scenario
 from landing.scenario import Scenario
-from landing.state import LandingTarget
+from landing.sdre_study import ACCEPTANCE_CASES, tracking_rms
+
+_FLIGHTS = {}
 
 
-def _fly(altitude_ft, downrange_ft, adaptation):
-    s = Scenario(aircraft="c182", altitude_ft=altitude_ft, downrange_ft=downrange_ft, adaptation=adaptation)
-    plant = build_plant(s)
+def _fly(aircraft, start_ft, target_ft, adaptation=True):
+    key = (aircraft, start_ft, target_ft, adaptation)
+    if key not in _FLIGHTS:
+        _FLIGHTS[key] = run_scenario(Scenario(aircraft=aircraft, altitude_ft=start_ft, downrange_ft=target_ft,
+                                              controller="sdre", adaptation=adaptation))
+    return _FLIGHTS[key]
+
+
+@pytest.mark.parametrize("aircraft,start_ft,target_ft", ACCEPTANCE_CASES,
+                         ids=[f"{a}-{h:.0f}ft-{x / 1000:.0f}kft" for a, h, x in ACCEPTANCE_CASES])
+def test_engine_out_lands_soft_on_the_commanded_point(aircraft, start_ft, target_ft):
+    r = _fly(aircraft, start_ft, target_ft)
+    td = r.touchdown
+    assert td.outcome == "landed", td.reason
+    assert td.first_contact == "main"
+    assert td.sink_rate_fps <= 3.0  # issue 3 acceptance
+    assert abs(td.downrange_error_ft) <= 300.0  # issue 3 acceptance
+    assert r.law_stats["riccati_fallbacks"] == 0.0  # every gain came from a successful solve
+    assert abs(td.bank_deg) < 5.0  # the lateral hold kept the wings level to the ground
+
+
+def test_the_short_target_is_flown_with_flap():
+    """35 kft from 5000 ft is below the clean window (≈ 45 kft minimum): the planner chose a flap."""
+    r = _fly("c182", 5000.0, 35_000.0)
+    assert r.law_stats["plan_flaps_deg"] >= 20.0
+    assert r.history["flaps_deg"][-1] >= 20.0  # and JSBSim's flap surface went there
+    assert _fly("c182", 5000.0, 55_000.0).law_stats["plan_flaps_deg"] == 0.0
+
+
+def test_target_beyond_reach_is_refused_before_flight_with_the_range():
+    r = run_scenario(Scenario(aircraft="c182", altitude_ft=3000.0, downrange_ft=70_000.0, controller="sdre"))
+    td = r.touchdown
+    assert td.outcome == "unreachable" and r.history == {}
+    nums = [float(v) for v in td.reason.split("reachable ")[1].split(" ft")[0].split("-")]
+    lo, hi = nums
+    assert 20_000.0 < lo < hi
+    assert hi == pytest.approx(36_700.0, rel=0.03)  # measured max from 3000 ft; 3 %: the planner's final/float model
+
+
+@pytest.mark.parametrize("start_ft,measured_max_ft", [(5000.0, 57_600.0), (4000.0, 47_100.0), (3000.0, 36_700.0)])
+def test_planned_reach_matches_the_glides_measured_on_jsbsim(start_ft, measured_max_ft):
+    from landing.run import build_plant
+    from landing.sdre_setup import sdre_config
+    from landing.state import LandingTarget
+
+    plant = build_plant(Scenario(aircraft="c182", altitude_ft=start_ft, downrange_ft=4e5, controller="sdre"))
     try:
-        law = make_sdre_path(s, plant)
-        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
-            return fly(plant, law, LandingTarget(downrange_ft, 0.0), LIMITS["c182"], t_max_s=s.t_max_s)
+        plan = SDREPathLaw(sdre_config("c182", flaps_deg=0.0)).plan_for(plant.state(), LandingTarget(4e5))
     finally:
         plant.close()
+    clean_hi = plan.windows_ft[0.0][1]
+    assert clean_hi == pytest.approx(measured_max_ft, rel=0.03)  # polar identified from JSBSim; 3 %: final/float model
+    if start_ft == 5000.0:
+        assert plan.windows_ft[30.0][1] == pytest.approx(40_500.0, rel=0.03)  # full-flap best, measured
 
 
-def test_c182_engine_out_5000ft_to_50kft_lands_on_target():
-    r = _fly(5000.0, 50_000.0, adaptation=True)
-    td = r.touchdown
-    assert td.outcome == "landed" and td.first_contact == "main"
-    assert td.sink_rate_fps <= 3.0  # acceptance bound of issue 3
-    assert abs(td.downrange_error_ft) <= 300.0  # acceptance bound of issue 3
-    assert r.law_stats["riccati_fallbacks"] == 0.0
-    ad = r.history["law_elevator_ad_deg"]
-    assert np.all(np.isfinite(ad)) and np.max(np.abs(ad)) > 1.0  # the observer learned a real mismatch
-
-
-@pytest.mark.slow
-def test_without_adaptation_the_same_approach_fails():
-    """The observer's effect: with adaptation off (no learned trim, no −B⁺Ê) the Roskam-model
-    reference does not fit JSBSim's c182 and the same approach ends short and not landed."""
-    td = _fly(5000.0, 50_000.0, adaptation=False).touchdown
-    assert td.outcome != "landed" or abs(td.downrange_error_ft) > 300.0
+def test_without_adaptation_the_same_law_misses_and_tracks_worse():
+    """The observer's effect: with adaptation off the Roskam-model reference does not fit JSBSim's c182."""
+    on, off = _fly("c182", 5000.0, 50_000.0, True), _fly("c182", 5000.0, 50_000.0, False)
+    td = off.touchdown
+    assert td.outcome != "landed" or td.sink_rate_fps > 3.0 or abs(td.downrange_error_ft) > 300.0
+    rms_on, rms_off = tracking_rms(on), tracking_rms(off)
+    assert rms_on["rms_speed_fps"] < 0.6 * rms_off["rms_speed_fps"]
+    assert rms_on["rms_energy_ft"] < rms_off["rms_energy_ft"]
+    # the estimate it feeds back is the mismatch it learned: finite, and non-trivial in the U̇ row
+    E_U = on.history["law_E_U_hat_fps2"]
+    assert all(math.isfinite(v) for v in E_U) and max(abs(E_U)) > 0.5
 
 
 def test_path_config_refuses_bad_input():
     with pytest.raises(InputError, match="R_weight"):
         SDREPathConfig(R_weight=-1.0)
-    # no c172p design model yet: refused before flight, as a recorded outcome (not an exception in a campaign)
-    with pytest.raises(Unreachable, match="c182 only"):
-        make_sdre_path(Scenario(aircraft="c172p", altitude_ft=4000.0, downrange_ft=30_000.0), None)
-    assert SDREPathLaw().name == "sdre-path" and math.isfinite(SDREPathLaw().rate_hz)
+    with pytest.raises(InputError, match="h_key_ft"):
+        SDREPathConfig(h_key_ft=20.0)
+    with pytest.raises(InputError, match="flaps_deg"):
+        SDREPathConfig(flaps_deg=15.0)
+    r = run_scenario(Scenario(aircraft="design", altitude_ft=5000.0, downrange_ft=50_000.0, controller="sdre"))
+    assert r.touchdown.outcome == "unreachable" and "paper I" in r.touchdown.reason
+
+
+def test_jsbsim_study_writes_table_and_figures(tmp_path):
+    from landing.sdre_study import mismatch, reproduce_jsbsim
+
+    md = reproduce_jsbsim(tmp_path, cases=(("c182", 3000.0, 34_000.0),))
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"sdre_jsbsim_cases.csv", "sdre_jsbsim_mismatch.png", "sdre_jsbsim_adaptation.png"} <= names
+    assert not any(n.endswith(".tmp") for n in names)
+    assert md.count("| c182 | 3000 → 34 kft |") == 2
+    # the estimate follows the actual mismatch in the U̇ row once learned (after 60 s): within the
+    # spread of the differentiated history, against a mismatch of several ft/s²
+    mm = mismatch(_fly("c182", 5000.0, 50_000.0), "c182")
+    late = mm["time_s"] > 60.0
+    err = mm["estimated"][late, 0] - mm["actual"][late, 0]
+    assert abs(np.median(mm["actual"][late, 0])) > 1.0
+    assert np.sqrt(np.mean(err ** 2)) < 0.5 * np.sqrt(np.mean(mm["actual"][late, 0] ** 2))

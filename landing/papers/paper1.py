@@ -373,8 +373,12 @@ def write_csv(rows: list[dict], path: Path) -> None:
             wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-def reproduce(out_dir: Path) -> str:
-    """Run the four cases (and the printed R = 1e8 for contrast), write Figs 1–10 and a CSV."""
+def reproduce(out_dir: Path, jsbsim: bool = True) -> str:
+    """Run the four cases (and the printed R = 1e8 for contrast), write Figs 1–10 and a CSV.
+
+    With ``jsbsim`` (the default of ``landing paper I``) also fly issue 3's engine-out JSBSim landings
+    with adaptation on and off into ``out_dir/jsbsim`` (:func:`landing.sdre_study.reproduce_jsbsim`).
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -399,4 +403,9 @@ def reproduce(out_dir: Path) -> str:
             wtxt += f"; {r['W2_hat_final']:.3g} / {w(r['W2_true'])}"
         lines.append(f"| {r['case']} | {r['R']:g} | {r['outcome']} | {r['max_alpha_deg']:.2f} / {PAPER_MAX_ALPHA_DEG} | "
                      f"{r['max_state_error_alpha_deg']:.3g} | {wtxt} |")
-    return "Paper I §3.3 on the design model (true plant: 0.2·C_Lα [0.2·C_mq]; law: Roskam model)\n\n" + "\n".join(lines)
+    design = "Paper I §3.3 on the design model (true plant: 0.2·C_Lα [0.2·C_mq]; law: Roskam model)\n\n" + "\n".join(lines)
+    if not jsbsim:
+        return design
+    from landing.sdre_study import reproduce_jsbsim
+
+    return design + "\n\n" + reproduce_jsbsim(out_dir / "jsbsim")

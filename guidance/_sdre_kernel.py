@@ -1,0 +1,662 @@
+"""Compiled (numba) kernel of the fast finite-horizon SDRE step, Paper I eqs (27)–(31).
+
+Imported only by :mod:`guidance.sdre_fast`, which falls back to its numpy path when numba is
+missing. Everything here is plain loops over small matrices (n ≤ 6 states, n² ≤ 36 unknowns
+in a Lyapunov system), compiled once per machine (``cache=True``) so one SDRE step is a
+single call from Python instead of ~100 numpy/LAPACK calls.
+
+Pieces (all on C-ordered float64 arrays):
+
+- :func:`expm`: matrix exponential by scaling and squaring with a Padé approximant —
+  the Padé degrees m ∈ {3, 5, 7, 9, 13}, their θ_m and the evaluation of ``U``, ``V`` of
+  N. J. Higham, "The scaling and squaring method for the matrix exponential revisited",
+  SIAM J. Matrix Anal. Appl. 26(4):1179–1193, 2005 (Algorithm 2.3), with the choice of m and
+  of the scaling 2^s refined as in A. H. Al-Mohy and N. J. Higham, "A new scaling and squaring
+  algorithm for the matrix exponential", SIAM J. Matrix Anal. Appl. 31(3):970–989, 2009
+  (Algorithm 5.1: s from d_k = ‖A^k‖₁^{1/k} and the backward-error bound ell), which is what
+  ``scipy.linalg.expm`` implements (exact 1-norms, as scipy does for n < 400).
+- :func:`lu_factor`, :func:`lu_solve`, :func:`lu_solve_t`: Gaussian elimination with partial
+  pivoting (LAPACK ``dgetrf``/``dgetrs`` as loops), solving with the matrix or its transpose
+  from one factorization.
+- :func:`kron_sum`: ``L(F) = I⊗F + F⊗I`` (row-major vec: ``L vec(X) = vec(F X + X Fᵀ)``).
+- :func:`eig_sym`, :func:`singular_values`: cyclic Jacobi (two-sided for symmetric matrices,
+  one-sided for singular values), for the 2-norm condition numbers the reference checks.
+- :func:`step`: Newton–Kleinman on the ARE (27) from a warm start, the ALE (28), the inertia
+  check, ``expm`` for (29) and the checked inversions of (30)/(31); returns a status code
+  (``STATUS`` names them) instead of raising, so the caller can fall back to the reference.
+
+Why loops and not numba's ``np.linalg``/array expressions: compile time. On this project's
+2-core machines ``np.linalg.solve`` alone took 9 s to compile and the first version of this
+kernel written with ``np.linalg`` and array expressions 43 s of CPU; this one ≈ 15 s, paid once
+per machine and checkout (then ≈ 0.3 s to load from the cache). The linear algebra is tested
+against numpy/scipy in ``tests/test_sdre_fast.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: internal helpers: no CPython entry point (less to compile), IEEE division (no exception branches)
+_helper = njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
+
+#: step() status codes → the fall-back reason :mod:`guidance.sdre_fast` records.
+STATUS = {
+    0: "ok",
+    1: "non-finite A or B",
+    2: "Lyapunov system singular",
+    3: "Newton produced non-finite P_ss",
+    4: "Newton did not converge",
+    5: "ALE residual too large",
+    6: "E has the wrong definiteness (wrong ARE solution)",
+    7: "S - P_ss ill-conditioned",
+    8: "K(x, t) ill-conditioned",
+    9: "I - (S - P_ss)(E - Phi E Phi^T) ill-conditioned",
+    10: "P(x, t) non-finite",
+}
+
+# Higham 2005 Table 2.3 / Al-Mohy & Higham 2009 Table 3.1: θ_m for m = 3, 5, 7, 9, 13 (double precision)
+_THETA = np.array([1.495585217958292e-002, 2.539398330063230e-001, 9.504178996162932e-001,
+                   2.097847961257068e+000, 4.250000000000000e+000])
+# u·|c_{2m+1}| of the backward-error series, u = 2⁻⁵³ (Al-Mohy & Higham 2009 Algorithm 5.1, ell)
+_ELL_COEFF = np.array([1.1191048088221578e-11, 1.1167770708198077e-06, 4.9826124310493469e-01,
+                       6.5662862500000000e+05, 1.2573361865339437e+19])
+# Padé [m/m] numerator coefficients b_0 … b_m (Higham 2005 eq. 2.4 / (10.33) of "Functions of Matrices")
+_B3 = np.array([120.0, 60.0, 12.0, 1.0])
+_B5 = np.array([30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0])
+_B7 = np.array([17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0])
+_B9 = np.array([17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0,
+                110880.0, 3960.0, 90.0, 1.0])
+_B13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
+                 129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
+                 40840800.0, 960960.0, 16380.0, 182.0, 1.0])
+
+
+# ------------------------------------------------------------------------------ small dense helpers
+@_helper
+def _mm(A, B):
+    """A @ B for small matrices (loops; no BLAS call, no thread hand-off)."""
+    n, k = A.shape
+    m = B.shape[1]
+    C = np.zeros((n, m))
+    for i in range(n):
+        for p in range(k):
+            a = A[i, p]
+            if a != 0.0:
+                for j in range(m):
+                    C[i, j] += a * B[p, j]
+    return C
+
+
+@_helper
+def _mm_t(A, B):
+    """A @ Bᵀ."""
+    n, k = A.shape
+    m = B.shape[0]
+    C = np.empty((n, m))
+    for i in range(n):
+        for j in range(m):
+            s = 0.0
+            for p in range(k):
+                s += A[i, p] * B[j, p]
+            C[i, j] = s
+    return C
+
+
+@_helper
+def _norm1(A):
+    """1-norm: largest column sum of |A|."""
+    n, m = A.shape
+    best = 0.0
+    for j in range(m):
+        s = 0.0
+        for i in range(n):
+            s += abs(A[i, j])
+        if s > best:
+            best = s
+    return best
+
+
+@_helper
+def _fro(A):
+    s = 0.0
+    for x in A.ravel():
+        s += x * x
+    return math.sqrt(s)
+
+
+@_helper
+def _sym(A):
+    n = A.shape[0]
+    S = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            S[i, j] = 0.5 * (A[i, j] + A[j, i])
+    return S
+
+
+@_helper
+def _lin(a, X, b, Y):
+    """a X + b Y (loops: no array-expression code to compile)."""
+    n, m = X.shape
+    Z = np.empty((n, m))
+    for i in range(n):
+        for j in range(m):
+            Z[i, j] = a * X[i, j] + b * Y[i, j]
+    return Z
+
+
+@_helper
+def _comb(A8, A6, A4, A2, c8, c6, c4, c2, c0):
+    """c8 A⁸ + c6 A⁶ + c4 A⁴ + c2 A² + c0 I (a Padé polynomial's even part)."""
+    n = A2.shape[0]
+    Z = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            Z[i, j] = c8 * A8[i, j] + c6 * A6[i, j] + c4 * A4[i, j] + c2 * A2[i, j]
+        Z[i, i] += c0
+    return Z
+
+
+@_helper
+def _absmax(A):
+    best = 0.0
+    for x in A.ravel():
+        best = max(best, abs(x))
+    return best
+
+
+@_helper
+def _all_finite(A):
+    for x in A.ravel():
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+# ------------------------------------------------------------------------------ LU with partial pivoting
+@njit(cache=True, error_model="numpy")
+def lu_factor(M):
+    """In-place LU with partial pivoting of square ``M`` (as LAPACK dgetrf): returns (LU, piv, ok).
+
+    ``piv[k]`` is the row swapped with row k at step k; ok is False on an exactly zero pivot.
+    """
+    N = M.shape[0]
+    LU = M.copy()
+    piv = np.empty(N, dtype=np.int64)
+    ok = True
+    for k in range(N):
+        p = k
+        big = abs(LU[k, k])
+        for i in range(k + 1, N):
+            v = abs(LU[i, k])
+            if v > big:
+                big, p = v, i
+        piv[k] = p
+        if big == 0.0:
+            ok = False
+            continue
+        if p != k:
+            for j in range(N):
+                LU[k, j], LU[p, j] = LU[p, j], LU[k, j]
+        inv = 1.0 / LU[k, k]
+        for i in range(k + 1, N):
+            LU[i, k] *= inv
+            f = LU[i, k]
+            if f != 0.0:
+                for j in range(k + 1, N):
+                    LU[i, j] -= f * LU[k, j]
+    return LU, piv, ok
+
+
+@njit(cache=True, error_model="numpy")
+def lu_solve(LU, piv, b):
+    """Solve ``M x = b`` from :func:`lu_factor`'s factors (P M = L U: x ← P b, L y = x, U x = y)."""
+    N = LU.shape[0]
+    x = b.copy()
+    for k in range(N):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    for i in range(N):
+        s = x[i]
+        for j in range(i):
+            s -= LU[i, j] * x[j]
+        x[i] = s
+    for i in range(N - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, N):
+            s -= LU[i, j] * x[j]
+        x[i] = s / LU[i, i]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def lu_solve_t(LU, piv, b):
+    """Solve ``Mᵀ x = b`` from the same factors (Mᵀ = Uᵀ Lᵀ P: Uᵀ y = b, Lᵀ z = y, x = Pᵀ z)."""
+    N = LU.shape[0]
+    x = b.copy()
+    for i in range(N):
+        s = x[i]
+        for j in range(i):
+            s -= LU[j, i] * x[j]
+        x[i] = s / LU[i, i]
+    for i in range(N - 1, -1, -1):
+        s = x[i]
+        for j in range(i + 1, N):
+            s -= LU[j, i] * x[j]
+        x[i] = s
+    for k in range(N - 1, -1, -1):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    return x
+
+
+@njit(cache=True, error_model="numpy")
+def kron_sum(F):
+    """``L = I⊗F + F⊗I`` (n²×n²): ``L[(i,a),(j,b)] = δ_ij F_ab + F_ij δ_ab``."""
+    n = F.shape[0]
+    L = np.zeros((n * n, n * n))
+    for i in range(n):
+        for a in range(n):
+            r = i * n + a
+            for b in range(n):
+                L[r, i * n + b] += F[a, b]
+            for j in range(n):
+                L[r, j * n + a] += F[i, j]
+    return L
+
+
+@_helper
+def _solve_mat(M, Bm):
+    """M⁻¹ Bm (columns through one LU; a zero pivot gives non-finite numbers, checked by the caller)."""
+    n, m = Bm.shape
+    LU, piv, ok = lu_factor(M)
+    X = np.empty((n, m))
+    col = np.empty(n)
+    for j in range(m):
+        for i in range(n):
+            col[i] = Bm[i, j]
+        x = lu_solve(LU, piv, col)
+        for i in range(n):
+            X[i, j] = x[i]
+    return X
+
+
+@_helper
+def _rotation(a_pp, a_qq, a_pq):
+    """(c, s) of the Jacobi rotation that annihilates a_pq (Golub & Van Loan, Algorithm 8.5.1)."""
+    zeta = (a_qq - a_pp) / (2.0 * a_pq)
+    if abs(zeta) > 1e150:
+        t = 0.5 / zeta
+    elif zeta >= 0.0:
+        t = 1.0 / (zeta + math.sqrt(1.0 + zeta * zeta))
+    else:
+        t = -1.0 / (-zeta + math.sqrt(1.0 + zeta * zeta))
+    c = 1.0 / math.sqrt(1.0 + t * t)
+    return c, t * c
+
+
+@njit(cache=True, error_model="numpy")
+def eig_sym(M):
+    """Eigenvalues w and orthonormal eigenvectors V (columns) of symmetric M: cyclic Jacobi
+    (Golub & Van Loan Algorithm 8.5.3), threshold |a_pq| ≤ ε·sqrt(|a_pp a_qq|) (Demmel & Veselić)."""
+    n = M.shape[0]
+    A = _sym(M)
+    V = np.eye(n)
+    for _sweep in range(60):
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0 or abs(apq) <= 2.220446049250313e-16 * math.sqrt(abs(A[p, p] * A[q, q])):
+                    continue
+                rotated = True
+                c, s = _rotation(A[p, p], A[q, q], apq)
+                for k in range(n):
+                    akp, akq = A[k, p], A[k, q]
+                    A[k, p], A[k, q] = c * akp - s * akq, s * akp + c * akq
+                for k in range(n):
+                    apk, aqk = A[p, k], A[q, k]
+                    A[p, k], A[q, k] = c * apk - s * aqk, s * apk + c * aqk
+                for k in range(n):
+                    vkp, vkq = V[k, p], V[k, q]
+                    V[k, p], V[k, q] = c * vkp - s * vkq, s * vkp + c * vkq
+                A[p, q] = A[q, p] = 0.0
+        if not rotated:
+            break
+    w = np.empty(n)
+    for i in range(n):
+        w[i] = A[i, i]
+    return w, V
+
+
+@njit(cache=True, error_model="numpy")
+def singular_values(M):
+    """Singular values of square M: one-sided Jacobi (Hestenes; Demmel & Veselić 1992), unsorted."""
+    n = M.shape[0]
+    U = M.copy()
+    for _sweep in range(60):
+        rotated = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                alpha = beta = gamma = 0.0
+                for k in range(n):
+                    alpha += U[k, p] * U[k, p]
+                    beta += U[k, q] * U[k, q]
+                    gamma += U[k, p] * U[k, q]
+                if gamma == 0.0 or abs(gamma) <= 2.220446049250313e-16 * math.sqrt(alpha * beta):
+                    continue
+                rotated = True
+                c, s = _rotation(alpha, beta, gamma)
+                for k in range(n):
+                    ukp, ukq = U[k, p], U[k, q]
+                    U[k, p], U[k, q] = c * ukp - s * ukq, s * ukp + c * ukq
+        if not rotated:
+            break
+    sv = np.empty(n)
+    for j in range(n):
+        s2 = 0.0
+        for k in range(n):
+            s2 += U[k, j] * U[k, j]
+        sv[j] = math.sqrt(s2)
+    return sv
+
+
+# ------------------------------------------------------------ expm (Higham 2005 / Al-Mohy & Higham 2009)
+@_helper
+def _spin(absA, v, w):
+    """v ← |A|ᵀ v (w is scratch): with v = (|A|ᵀ)^j 1, max(v) is ‖ |A|^j ‖₁ (exact for a nonnegative
+    matrix, whose 1-norm is its largest column sum); returns that max."""
+    n = absA.shape[0]
+    for j in range(n):
+        s = 0.0
+        for i in range(n):
+            s += absA[i, j] * v[i]
+        w[j] = s
+    best = 0.0
+    for j in range(n):
+        v[j] = w[j]
+        best = max(best, w[j])
+    return best
+
+
+@_helper
+def _ell(normA, temp, coeff, two_m):
+    """Al-Mohy & Higham 2009 eq. (5.2): extra squarings the backward-error bound of degree m asks
+    for, max(⌈log₂(|c_{2m+1}| ‖|A|^{2m+1}‖₁ / (u ‖A‖₁)) / 2m⌉, 0); two_m = 2m as a float."""
+    x = math.log2(temp / normA / coeff) / two_m
+    if not math.isfinite(x) or x <= 0.0:
+        return 0
+    return int(math.ceil(x))
+
+
+@_helper
+def _pade_choice(A, A2, A4, A6):
+    """(m, s) of Al-Mohy & Higham 2009 Algorithm 5.1 with exact 1-norms, given A², A⁴, A⁶."""
+    n = A.shape[0]
+    absA = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            absA[i, j] = abs(A[i, j])
+    v = np.ones(n)
+    w = np.empty(n)
+    normA = _spin(absA, v, w)  # ‖A‖₁
+    if normA == 0.0:
+        return 3, 0
+    d4 = _norm1(A4) ** 0.25
+    d6 = _norm1(A6) ** (1.0 / 6.0)
+    eta1 = max(d4, d6)
+    for _ in range(6):
+        temp = _spin(absA, v, w)  # → ‖|A|⁷‖₁
+    if eta1 < _THETA[0] and _ell(normA, temp, _ELL_COEFF[0], 6.0) == 0:
+        return 3, 0
+    for _ in range(4):
+        temp = _spin(absA, v, w)  # → ‖|A|¹¹‖₁
+    if eta1 < _THETA[1] and _ell(normA, temp, _ELL_COEFF[1], 10.0) == 0:
+        return 5, 0
+    d8 = _norm1(_mm(A4, A4)) ** 0.125
+    eta3 = max(d6, d8)
+    for _ in range(4):
+        temp = _spin(absA, v, w)  # → ‖|A|¹⁵‖₁
+    if eta3 < _THETA[2] and _ell(normA, temp, _ELL_COEFF[2], 14.0) == 0:
+        return 7, 0
+    for _ in range(4):
+        temp = _spin(absA, v, w)  # → ‖|A|¹⁹‖₁
+    if eta3 < _THETA[3] and _ell(normA, temp, _ELL_COEFF[3], 18.0) == 0:
+        return 9, 0
+    d10 = _norm1(_mm(A6, A4)) ** 0.1
+    eta4 = max(d8, d10)
+    eta5 = min(eta3, eta4)
+    s = 0
+    x = math.log2(eta5 / _THETA[4])
+    if x > 0.0:
+        s = int(math.ceil(x))
+    c = 2.0 ** (-s)
+    c19 = 2.0 ** (-19.0 * s)
+    for i in range(n):
+        v[i] *= c19  # v holds (|A|ᵀ)¹⁹ 1: rescale to the scaled |2⁻ˢA|
+        for j in range(n):
+            absA[i, j] *= c
+    for _ in range(8):
+        temp = _spin(absA, v, w)  # → ‖|2⁻ˢA|²⁷‖₁
+    s += _ell(normA * c, temp, _ELL_COEFF[4], 26.0)
+    return 13, s
+
+
+@njit(cache=True, error_model="numpy")
+def expm(A):
+    """Matrix exponential e^A of a square float64 matrix: scaling and squaring, Padé [m/m].
+
+    Higham 2005 Algorithm 2.3 (Padé degrees, θ_m, the U/V evaluation of degree 13 with A², A⁴, A⁶)
+    with the m and s of Al-Mohy & Higham 2009 Algorithm 5.1, as ``scipy.linalg.expm`` (general
+    matrix path; scipy's special handling of diagonal and triangular input is not reproduced).
+    """
+    n = A.shape[0]
+    A2 = _mm(A, A)
+    A4 = _mm(A2, A2)
+    A6 = _mm(A4, A2)
+    m, s = _pade_choice(A, A2, A4, A6)
+    if m == 13:
+        c = 2.0 ** (-s)
+        As = _lin(c, A, 0.0, A)
+        A2 = _lin(c * c, A2, 0.0, A2)
+        A4 = _lin(c ** 4, A4, 0.0, A4)
+        A6 = _lin(c ** 6, A6, 0.0, A6)
+        b = _B13
+        W1 = _comb(A2, A6, A4, A2, 0.0, b[13], b[11], b[9], 0.0)
+        W2 = _comb(A2, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1])
+        Z1 = _comb(A2, A6, A4, A2, 0.0, b[12], b[10], b[8], 0.0)
+        Z2 = _comb(A2, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0])
+        U = _mm(As, _lin(1.0, _mm(A6, W1), 1.0, W2))  # Higham 2005 eq. (2.11)
+        V = _lin(1.0, _mm(A6, Z1), 1.0, Z2)
+    else:
+        A8 = _mm(A4, A4) if m == 9 else A2
+        if m == 9:
+            b = _B9
+            U = _mm(A, _comb(A8, A6, A4, A2, b[9], b[7], b[5], b[3], b[1]))
+            V = _comb(A8, A6, A4, A2, b[8], b[6], b[4], b[2], b[0])
+        elif m == 7:
+            b = _B7
+            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1]))
+            V = _comb(A8, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0])
+        elif m == 5:
+            b = _B5
+            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, 0.0, b[5], b[3], b[1]))
+            V = _comb(A8, A6, A4, A2, 0.0, 0.0, b[4], b[2], b[0])
+        else:
+            b = _B3
+            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, 0.0, 0.0, b[3], b[1]))
+            V = _comb(A8, A6, A4, A2, 0.0, 0.0, 0.0, b[2], b[0])
+    # r_m = (V − U)⁻¹ (V + U) = I + 2 (V − U)⁻¹ U
+    X = _solve_mat(_lin(1.0, V, -1.0, U), U)
+    for i in range(n):
+        for j in range(n):
+            X[i, j] *= 2.0
+        X[i, i] += 1.0
+    for _ in range(s):
+        X = _mm(X, X)
+    return X
+
+
+# ------------------------------------------------------------------------------ small symmetric helpers
+@_helper
+def _is_pos_def(M):
+    """Cholesky of symmetric M succeeds (all pivots > 0), as LAPACK dpotrf's info == 0."""
+    n = M.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        s = M[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            t = M[i, j]
+            for k in range(j):
+                t -= L[i, k] * L[j, k]
+            L[i, j] = t / d
+    return True
+
+
+@_helper
+def _inv_sym(M, cond_max):
+    """(M⁻¹, cond₂(M)) of symmetric M from one eigendecomposition; (None-like, cond) if cond₂ > cond_max."""
+    w, V = eig_sym(M)
+    lo, hi = abs(w[0]), abs(w[0])
+    for x in w:
+        ax = abs(x)
+        lo = min(lo, ax)
+        hi = max(hi, ax)
+    if not lo > 0.0:
+        return np.zeros_like(M), math.inf
+    c = hi / lo
+    if not c <= cond_max:
+        return np.zeros_like(M), c
+    n = M.shape[0]
+    Vw = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            Vw[i, j] = V[i, j] / w[j]
+    return _mm_t(Vw, V), c
+
+
+# ------------------------------------------------------------------------------ the step
+@njit(cache=True, error_model="numpy")
+def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, negative, cond_max,
+         newton_rtol, ale_rtol, max_newton):
+    """One finite-horizon SDRE solve in the scaled coordinates of :func:`guidance.sdre.finite_horizon_riccati`.
+
+    A (n×n), B (n×m): the unscaled SDC matrices; T (n): the state scale (z = T⁻¹x); Rinv (m×m),
+    Qz, Sz (n×n): the scaled weights' R⁻¹, Q, S; P_warm: the last accepted scaled P_ss, and if
+    ``extrapolate`` Newton starts from 2 P_warm − P_prev (linear extrapolation along the flight);
+    back, E_back (n×n): elementwise factors from the scaled to the unscaled P and E; tau: time-to-go
+    (s); negative: the variant. Returns ``(status, P, P_ss, E, A_cl, P_ss_scaled, newton_iterations,
+    cond)``: P, P_ss, E unscaled, A_cl in z. ``status`` 0 means accepted (else see ``STATUS``; the
+    matrices are then not to be used); ``cond`` is the failing condition number for statuses 7–9.
+    """
+    n = A.shape[0]
+    mB = B.shape[1]
+    status, iters, c = 0, 0, 0.0
+    P = _lin(2.0, P_warm, -1.0, P_prev) if extrapolate else P_warm.copy()  # start error O(Δx²)
+    Pz = np.zeros((n, n))
+    E = np.zeros((n, n))
+    A_cl = np.zeros((n, n))
+    if not (_all_finite(A) and _all_finite(B) and math.isfinite(tau)):
+        return 1, Pz, P, E, A_cl, P, iters, c
+    Az = np.empty((n, n))
+    Bz = np.empty((n, mB))
+    for i in range(n):
+        for j in range(n):
+            Az[i, j] = A[i, j] * T[j] / T[i]  # T⁻¹ A T
+        for j in range(mB):
+            Bz[i, j] = B[i, j] / T[i]  # T⁻¹ B
+    G = _mm(Bz, _mm_t(Rinv, Bz))  # B R⁻¹ Bᵀ
+    # Newton–Kleinman (Paper I eq. 27): the factors of L(A_cl) give one more Newton step (transposed)
+    # and, once that step is below newton_rtol·‖P‖, the ALE (28) at the same A_cl.
+    LU = np.zeros((n * n, n * n))
+    piv = np.zeros(n * n, dtype=np.int64)
+    while True:
+        A_cl = _lin(1.0, Az, -1.0, _mm(G, P))
+        LU, piv, ok = lu_factor(kron_sum(A_cl))
+        if not ok:
+            status = 2
+            break
+        W = _mm(P, Bz)
+        X = _mm(P, Az)
+        WRW = _mm(W, _mm_t(Rinv, W))
+        Res = np.empty((n, n))
+        for i in range(n):
+            for j in range(n):
+                Res[i, j] = -(X[i, j] + X[j, i] - WRW[i, j] + Qz[i, j])  # −R(P), eq. (27)
+        dP = _sym(lu_solve_t(LU, piv, Res.ravel()).reshape(n, n))  # A_clᵀ ΔP + ΔP A_cl = −R(P)
+        step_size = _fro(dP)
+        size = _fro(P)
+        if not (math.isfinite(step_size) and size > 0.0):
+            status = 3
+            break
+        if step_size <= newton_rtol * size:  # P's error ≈ this step (quadratic convergence)
+            break
+        if iters == max_newton:
+            status = 4
+            break
+        iters += 1
+        P = _lin(1.0, P, 1.0, dP)
+    if status == 0:
+        E = _sym(lu_solve(LU, piv, G.ravel()).reshape(n, n))  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ
+        AE = _mm(A_cl, E)
+        res = 0.0
+        for i in range(n):
+            for j in range(n):
+                res = max(res, abs(AE[i, j] + AE[j, i] - G[i, j]))
+        if not res <= ale_rtol * (2.0 * _absmax(A_cl) * _absmax(E) * n + _absmax(G)):
+            status = 5
+        # inertia: E ≻ 0 ⇔ A_cl anti-stable ("negative"); E ≺ 0 ⇔ A_cl stable ("positive")
+        elif not _is_pos_def(_lin(1.0 if negative else -1.0, E, 0.0, E)):
+            status = 6
+    if status == 0:
+        status, Delta, c = _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max)
+        if status == 0:
+            Pz = _lin(1.0, Delta, 1.0, P)  # eq. (31)
+            if not _all_finite(Pz):
+                status = 10
+            Pz = _sym(Pz)
+    # undo the scalings (eq. 31's P and eq. 27's P_ss by c/TTᵀ, E by TTᵀ)
+    P_out = np.empty((n, n))
+    Pss_out = np.empty((n, n))
+    E_out = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            P_out[i, j] = Pz[i, j] * back[i, j]
+            Pss_out[i, j] = P[i, j] * back[i, j]
+            E_out[i, j] = E[i, j] * E_back[i, j]
+    return status, P_out, Pss_out, E_out, A_cl, P, iters, c
+
+
+@_helper
+def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max):
+    """(status, K⁻¹ of eq. 31, failing cond) from eqs (29)–(30); status 0, 7, 8 or 9 (see STATUS)."""
+    n = A_cl.shape[0]
+    if negative:
+        K_f, c = _inv_sym(_lin(1.0, Sz, -1.0, P), cond_max)  # eq. (30)
+        if not c <= cond_max:
+            return 7, K_f, c
+        M = expm(_lin(-tau, A_cl, 0.0, A_cl))  # e^{A_cl (t − t_f)}, both sides of eq. (29)
+        K = _lin(1.0, _mm_t(_mm(M, _lin(1.0, K_f, -1.0, E)), M), 1.0, E)  # eq. (29)
+        Delta, c = _inv_sym(_sym(K), cond_max)  # K⁻¹ in eq. (31)
+        if not c <= cond_max:
+            return 8, Delta, c
+        return 0, Delta, c
+    D_f = _lin(1.0, Sz, -1.0, P)  # K(x, t_f)⁻¹, eq. (30)
+    Phi = expm(_lin(tau, A_cl, 0.0, A_cl))
+    inner = _lin(1.0, np.eye(n), -1.0, _mm(D_f, _lin(1.0, E, -1.0, _mm_t(_mm(Phi, E), Phi))))
+    sv = singular_values(inner)
+    c = sv.max() / sv.min() if sv.min() > 0.0 else math.inf
+    if not c <= cond_max:
+        return 9, inner, c
+    return 0, _mm(Phi.T.copy(), _solve_mat(inner, _mm(D_f, Phi))), c

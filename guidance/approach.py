@@ -1,0 +1,173 @@
+"""Approach planning for an engine-out landing at a commanded downrange: energy, flaps, reach.
+
+Pure functions of a design model (:class:`guidance.sdc.PaperISDC`) — no JSBSim. Used by
+:class:`guidance.sdre_law.SDREPathLaw` (Paper I's SDRE on the elevator) and its factory's
+reachability check.
+
+The approach has three segments, from the landing point back (heights are main-wheel heights
+above the field, x is downrange):
+
+1. *Flare*: from the flare gate ``(x_gate, h_flare)`` to touchdown; it floats ``float_ft``
+   (a property of the aircraft, flap setting and approach speed), so ``x_gate = x_target − float_ft``.
+2. *Final*: a straight line from the key point ``(x_key, h_key)`` to the gate, flown at the
+   approach speed V_app, whose flight-path angle is the model's equilibrium glide at V_app:
+   ``x_key = x_gate − (h_key − h_flare) / tan(−γ_app)``.
+3. *Glide*: from wherever the aircraft is to the key point, on **energy**: specific energy
+   ``E = h + U²/(2g)`` (ft) must fall from its present value to ``E_key = h_key + U_app²/(2g)``
+   over ``x_key − x``. A steady glide at flight-path angle γ loses ``dE/dx = tan(−γ)`` per foot
+   (drag × distance = weight × energy lost), so the energy line asks for
+   ``γ_c = −atan((E − E_key)/(x_key − x))``; the law flies the equilibrium glide at γ_c, whose
+   speed is the model's. Planning on energy rather than height is what lets a start at 130 KCAS
+   and an arrival at 70 KCAS meet the same point: the 220 → 118 ft/s slow-down is worth ≈ 530 ft
+   of height, ≈ 5,000 ft of glide.
+
+Reach: each flap setting flies its glide at speeds in a band ``[V_min, V_max]`` (V_min the
+polar's minimum-drag speed: below it the glide steepens as the aircraft slows and speed-for-path
+control reverses); the shallowest and the steepest glides of that band bound the reachable
+downrange, and a target outside the union of the settings' windows is unreachable. The flap
+setting is chosen before the approach (Paper I's planner may schedule flaps; the law stays on the
+elevator): the least flap whose glide speed for the target is at most ``preferred_max_kcas``, so
+that the aircraft does not arrive at the key point fast.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from aircraft.c182_roskam import LongitudinalAircraft
+from aircraft.units import KT_TO_FPS
+from guidance.sdc import PaperISDC
+
+
+@dataclass(frozen=True)
+class FlapConfig:
+    """One flap setting's speeds (KCAS) and its float distance from the flare gate (ft)."""
+
+    flaps_deg: float
+    v_glide_min_kcas: float  # slowest glide speed flown (best glide or above)
+    v_glide_max_kcas: float  # fastest glide speed flown (touchdown-speed / flap limit)
+    v_approach_kcas: float  # final approach speed at the key point and the flare gate
+    v_flap_extend_kcas: float  # the flap is commanded only below this calibrated airspeed
+    float_ft: float  # flare gate to touchdown
+
+
+@dataclass(frozen=True)
+class ApproachPlan:
+    """The planned approach (heights are main-wheel heights above the field)."""
+
+    config: FlapConfig
+    x_target_ft: float
+    x_gate_ft: float
+    x_key_ft: float
+    h_key_ft: float
+    h_flare_ft: float
+    E_key_ft: float
+    gamma_app_rad: float
+    U_app_fps: float
+    window_ft: tuple[float, float]  # reachable downrange with this flap setting
+    windows_ft: dict  # every setting's window {flaps_deg: (lo, hi)}
+
+
+def tas_fps(model: PaperISDC, h_ft: float, v_kcas: float) -> float:
+    """True airspeed (ft/s) of a calibrated airspeed (kt) at height h (incompressible, model density)."""
+    sigma = model._rho(h_ft) / model.aircraft.rho0_slug_ft3
+    return v_kcas * KT_TO_FPS / math.sqrt(sigma)
+
+
+@dataclass(frozen=True)
+class GlidePolar:
+    """A parabolic drag polar C_D = C_Dmin + K (C_L − C_Lmd)² of one configuration, for planning glides.
+
+    The design model's linear drag (Paper I eq. 52) has no induced drag and glides too flat at
+    both ends of the speed range; the planner's reach, glide speeds and final-approach angle use
+    this polar instead (identified from JSBSim's aerodynamics by :mod:`aircraft.identify`).
+    """
+
+    aircraft: LongitudinalAircraft  # weight, wing area, density model
+    CD_min: float
+    K: float
+    CL_min_drag: float = 0.0
+
+    def gamma_rad(self, h_ft: float, U_fps: float) -> float:
+        """Flight-path angle of the steady glide at true airspeed U (rad, negative)."""
+        ac = self.aircraft
+        qS = 0.5 * float(ac.density_slug_ft3(h_ft)) * U_fps * U_fps * ac.wing_area_ft2
+        gamma = 0.0
+        for _ in range(6):  # L = W cos γ; a fixed point that converges in a few passes (γ ≈ 0.1 rad)
+            CL = ac.weight_lbf * math.cos(gamma) / qS
+            gamma = -math.atan((self.CD_min + self.K * (CL - self.CL_min_drag) ** 2) / CL)
+        return gamma
+
+
+def glide_window(polar: GlidePolar, h_ft: float, cfg: FlapConfig) -> tuple[float, float]:
+    """(steepest, shallowest) glide angle (rad) of the polar over cfg's speed band at height h."""
+    ac = polar.aircraft
+    gs = [polar.gamma_rad(h_ft, tas(ac, h_ft, v)) for v in np.linspace(cfg.v_glide_min_kcas, cfg.v_glide_max_kcas, 8)]
+    return min(gs), max(gs)
+
+
+def tas(ac: LongitudinalAircraft, h_ft: float, v_kcas: float) -> float:
+    """True airspeed (ft/s) of a calibrated airspeed (kt) at height h (incompressible, ρ0 exp(−h/H))."""
+    return v_kcas * KT_TO_FPS / math.sqrt(float(ac.density_slug_ft3(h_ft)) / ac.rho0_slug_ft3)
+
+
+def plan_approach(polars: dict, configs: tuple[FlapConfig, ...], *, x_ft: float, h_wheel_ft: float,
+                  U_fps: float, x_target_ft: float, h_key_ft: float, h_flare_ft: float,
+                  flaps_deg: float | None = None, preferred_max_kcas: float = 100.0) -> ApproachPlan | tuple:
+    """Choose the flap setting and the key point; returns the plan, or ``(lo, hi)`` if unreachable.
+
+    polars: {flaps_deg: GlidePolar} — each setting's glide.
+    flaps_deg: force a setting (None: the least flap whose glide speed for the target is at most
+    ``preferred_max_kcas``, so that the aircraft does not arrive at the key point fast; failing
+    that, the setting that needs the lowest speed). The windows are evaluated at the mean height of the glide; a ``(lo, hi)`` tuple is the
+    union of every setting's window.
+    """
+    windows, parts = {}, {}
+    for cfg in configs:
+        pol = polars[cfg.flaps_deg]
+        ac = pol.aircraft
+        g = ac.g_fps2
+        E0 = h_wheel_ft + U_fps * U_fps / (2.0 * g)
+        w = glide_window(pol, 0.5 * (h_wheel_ft + h_key_ft), cfg)
+        U_app = tas(ac, h_key_ft, cfg.v_approach_kcas)
+        g_app = pol.gamma_rad(0.5 * (h_key_ft + h_flare_ft), U_app)
+        E_key = h_key_ft + U_app * U_app / (2.0 * g)
+        final = (h_key_ft - h_flare_ft) / math.tan(-g_app)
+        tail = final + cfg.float_ft
+        # energy to spend before the key point over the steepest / shallowest glide: dE/dx = tan(-γ)
+        lo = x_ft + max(E0 - E_key, 0.0) / math.tan(-w[0]) + tail
+        hi = x_ft + max(E0 - E_key, 0.0) / math.tan(-w[1]) + tail
+        windows[cfg.flaps_deg] = (lo, hi)
+        parts[cfg.flaps_deg] = (cfg, U_app, g_app, E_key, final)
+
+    def speed_needed(k):  # the glide speed (KCAS) that flies the energy line in setting k; None outside its band
+        cfg, _U_app, _g_app, E_key, final = parts[k]
+        lo, hi = windows[k]
+        if not lo <= x_target_ft <= hi:
+            return None
+        pol, h_mid = polars[k], 0.5 * (h_wheel_ft + h_key_ft)
+        gamma_req = -math.atan2(E0_of(k) - E_key, x_target_ft - cfg.float_ft - final - x_ft)
+        vs = np.linspace(cfg.v_glide_min_kcas, cfg.v_glide_max_kcas, 64)
+        gs = np.array([pol.gamma_rad(h_mid, tas(pol.aircraft, h_mid, v)) for v in vs])
+        return float(np.interp(-gamma_req, -gs, vs))  # front side: steeper with speed
+
+    def E0_of(k):
+        return h_wheel_ft + U_fps * U_fps / (2.0 * polars[k].aircraft.g_fps2)
+
+    needed = {k: speed_needed(k) for k in windows}
+    feasible = sorted(k for k, v in needed.items() if v is not None)
+    if flaps_deg is not None:
+        chosen = flaps_deg
+    elif not feasible:
+        return (min(lo for lo, _ in windows.values()), max(hi for _, hi in windows.values()))
+    else:
+        slow_enough = [k for k in feasible if needed[k] <= preferred_max_kcas]
+        chosen = slow_enough[0] if slow_enough else min(feasible, key=lambda k: needed[k])
+    cfg, U_app, g_app, E_key, final = parts[chosen]
+    x_gate = x_target_ft - cfg.float_ft
+    return ApproachPlan(config=cfg, x_target_ft=x_target_ft, x_gate_ft=x_gate, x_key_ft=x_gate - final,
+                        h_key_ft=h_key_ft, h_flare_ft=h_flare_ft, E_key_ft=E_key, gamma_app_rad=g_app,
+                        U_app_fps=U_app, window_ft=windows[chosen], windows_ft=dict(windows))

@@ -1,0 +1,65 @@
+"""Measure the SDRE law's float (flare gate → touchdown air distance) on JSBSim, per aircraft and flap.
+
+The planner needs the distance from the 35 ft flare gate to touchdown (``FlapConfig.float_ft`` in
+``landing/sdre_setup.py``), a property of the aircraft, the flap setting, the approach speed and this
+law's flare — like a POH's landing air distance. This script measures it in calibration flights that
+are not among issue 3's acceptance cases (other start heights, mid-window targets), with the flap
+forced, and prints the table the constants come from.
+
+Run: ``OPENBLAS_NUM_THREADS=1 python scripts/calibrate_float.py [--aircraft c182 c172p]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from guidance.approach import ApproachPlan
+from guidance.sdre_law import SDREPathLaw
+from landing.judge import LIMITS
+from landing.loop import fly
+from landing.run import build_plant
+from landing.scenario import Scenario
+from landing.sdre_setup import FLAPS, sdre_config
+from landing.state import LandingTarget
+
+START_FT = {"c182": 4500.0, "c172p": 3500.0}
+
+
+def calibrate(aircraft: str) -> list[dict]:
+    rows = []
+    for cfg in FLAPS[aircraft]:
+        s = Scenario(aircraft=aircraft, altitude_ft=START_FT[aircraft], downrange_ft=1.0e5, controller="sdre")
+        plant = build_plant(s)
+        try:
+            law = SDREPathLaw(sdre_config(aircraft, flaps_deg=cfg.flaps_deg))
+            plan = law.plan_for(plant.state(), LandingTarget(s.downrange_ft, 0.0))
+            lo, hi = plan.windows_ft[cfg.flaps_deg] if isinstance(plan, ApproachPlan) else plan
+            target = 0.5 * (lo + hi)
+            s = dataclasses.replace(s, downrange_ft=target)
+            with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+                r = fly(plant, law, LandingTarget(target, 0.0), LIMITS[aircraft], t_max_s=s.t_max_s)
+        finally:
+            plant.close()
+        H, td = r.history, r.touchdown
+        i_gate = int(np.argmax(H["law_phase"] >= 2))
+        rows.append({"aircraft": aircraft, "flaps_deg": cfg.flaps_deg, "start_ft": s.altitude_ft,
+                     "target_ft": round(target), "outcome": td.outcome, "gate_kcas": round(float(H["airspeed_kcas"][i_gate]), 1),
+                     "float_ft": round(float(td.downrange_ft - H["downrange_ft"][i_gate])),
+                     "assumed_float_ft": cfg.float_ft, "touchdown_error_ft": round(td.downrange_error_ft),
+                     "sink_fps": round(td.sink_rate_fps, 2)})
+        print(rows[-1], flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--aircraft", nargs="+", default=["c182", "c172p"], choices=sorted(FLAPS))
+    for ac in ap.parse_args().aircraft:
+        calibrate(ac)
+
+
+if __name__ == "__main__":
+    main()
