@@ -11,7 +11,7 @@ import pytest  # noqa: E402
 
 @pytest.fixture(scope="session")
 def baseline_5000ft():
-    """The README's main job: c182 engine-out from 5000 ft at 220.1 ft/s, baseline law, target 45 kft."""
+    """c182 engine-out from 5000 ft at 220.1 ft/s, baseline law, target 45 kft (the README's case, another law)."""
     from landing.run import run_scenario
     from landing.scenario import Scenario
 
