@@ -28,7 +28,7 @@ from aircraft.impairments import ControlSet, Impairment
 from aircraft.lateral import LateralHold, _wrap_pi
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance.base import Command
-from landing.state import AircraftState
+from landing.state import AircraftState, make_state
 
 AIRCRAFT = ("c182", "c172p")
 #: JSBSim's FCS converts the surface command in degrees with this gain (c182.xml, c172p.xml).
@@ -38,6 +38,11 @@ THRUST_KP_PER_LBF = 1.0e-3
 #: No contact point of the c182 / c172p is farther than ~18 ft from the CG (wing tips, half span
 #: 17.9 ft / 18.0 ft); above this CG height the per-step contact check reads one property only.
 CONTACT_CHECK_HEIGHT_FT = 30.0
+#: A bound on how fast the CG can close on the ground (ft/s), for :meth:`JSBSimPlant.advance`: about
+#: seven times the c182's V_NE (175 KCAS ≈ 295 ft/s; the judge ends a flight beyond V_NE at the next law
+#: step). A CG higher than CONTACT_CHECK_HEIGHT_FT + m·dt·bound cannot reach contact height in m steps.
+#: (Were the bound ever exceeded, a contact would be seen at the end of the block, up to 5 steps late.)
+MAX_CLOSING_SPEED_FPS = 2000.0
 _NO_CONTACT = (False, False, False)
 THRUST_KI_PER_LBF_S = 2.0e-3
 
@@ -258,6 +263,18 @@ class JSBSimPlant:
         )}
         self._wow = [g(io.first_present(P.GEAR_WOW.at(i), P.CONTACT_WOW.at(i))) for i in range(self.gear_units)]
         self._main_agl = [g(P.GEAR_AGL_FT.at(i)) for i in P.MAIN_UNITS]
+        self._wow_main = tuple(self._wow[i] for i in P.MAIN_UNITS)
+        self._wow_nose = self._wow[P.NOSE_UNIT]
+        self._wow_other = tuple(w for i, w in enumerate(self._wow) if i not in P.MAIN_UNITS and i != P.NOSE_UNIT)
+        # the readers of state() and of the lateral hold, in the order those unpack them
+        r = self._r
+        a0, a1 = self._main_agl
+        self._state_inputs = tuple(r[k] for k in (
+            "vt", "vc", "u", "w", "alpha", "beta", "qbar", "rho", "phi", "theta", "psi", "p", "q", "r",
+            "hdot", "vg", "n", "e", "hagl", "thrust", "throttle", "elev", "flap", "mass")) + (a0, a1)
+        self._cos_h, self._sin_h = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        self._lateral_inputs = tuple(r[k] for k in ("n", "e", "vn", "ve", "phi", "p", "r", "beta", "vg"))
+        self._lateral_dt_s = self._lateral_every * self.dt_s
         n = io.node
         self._w_elev = n(P.ELEVATOR_CMD_NORM).set_double_value
         self._w_trim = n(P.PITCH_TRIM_CMD_NORM).set_double_value
@@ -297,20 +314,36 @@ class JSBSimPlant:
         request is being tracked; the written values stay on the tree between calls (nothing
         else writes these properties), so the impairments hold whatever a law commands.
         """
-        t = self.time_s
-        c = ControlSet(**vars(self._controls))
+        t = self._steps * self.dt_s  # self.time_s
+        # a copy of the held controls for the impairments to act on (ControlSet(**vars(...)) without
+        # the keyword round trip: the same field values in a new instance)
+        c = object.__new__(ControlSet)
+        c.__dict__.update(self._controls.__dict__)
         next_onset = math.inf
+        reported = self._onsets_reported
         for k, imp in enumerate(self.impairments):
             imp.apply(c, t)
             if imp.active(t):
-                if k not in self._onsets_reported:
-                    self._onsets_reported.add(k)
+                if k not in reported:
+                    reported.add(k)
                     self.events.append((t, f"impairment onset: {imp.label}"))
             else:
                 next_onset = min(next_onset, imp.onset_s)
         self._next_onset_step = math.ceil(next_onset / self.dt_s - 1e-9) if math.isfinite(next_onset) else math.inf
         self._thrust_tracking = c.thrust_lbf_request is not None
         self._dirty = False
+        self._resolved = c
+        self._apply_controls()
+
+    def _apply_controls(self) -> None:
+        """Write the resolved controls (``self._resolved``), the thrust PI step first if a request is held.
+
+        :meth:`advance` calls this alone on the steps where only the thrust PI has work: with no new
+        command and no onset due, resolving the held command again would give the same controls (the
+        impairments act on time only through their onsets, and the PI overwrites ``throttle_norm``
+        every time, so the previous step's value there does not matter).
+        """
+        c = self._resolved
         if c.thrust_lbf_request is not None:
             # Thrust-only laws: a PI loop on measured propeller thrust sets the throttle
             # (anti-windup: the integral stays inside the throttle range).
@@ -328,19 +361,18 @@ class JSBSimPlant:
         self._w_mag(c.magnetos)
         self._w_flap(c.flaps_deg / P.FLAP_FULL_DEG)
 
-    def _lateral_step(self) -> None:
-        r = self._r
-        n, e = r["n"](), r["e"]()
-        ch, sh = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        vn, ve = r["vn"](), r["ve"]()
+    def _lateral_step(self, on_ground: bool | None = None) -> None:
+        """One update of the lateral hold (every ``_lateral_every`` steps). ``on_ground``: whether a
+        contact point touches now, when the caller knows it already (:meth:`advance` does); read otherwise."""
+        n, e, vn, ve, phi, p, r, beta, vg = [g() for g in self._lateral_inputs]
+        ch, sh = self._cos_h, self._sin_h
         track_err = _wrap_pi(math.atan2(ve, vn) - self.heading_rad) if vn * vn + ve * ve > 1.0 else 0.0
-        ail, rud = self.lateral.command(
-            self._lateral_every * self.dt_s,
-            crossrange_ft=-n * sh + e * ch,
-            track_error_rad=track_err,
-            phi_rad=r["phi"](), p_radps=r["p"](), r_radps=r["r"](), beta_rad=r["beta"](),
-            ground_speed_fps=r["vg"](), on_ground=any(self.contacts()),
-        )
+        if on_ground is None:
+            on_ground = any(self.contacts())
+        # LateralHold.command(dt, crossrange_ft=, track_error_rad=, phi_rad=, p_radps=, r_radps=, beta_rad=,
+        # ground_speed_fps=, on_ground=), called positionally
+        ail, rud = self.lateral.command_positional(self._lateral_dt_s, -n * sh + e * ch, track_err, phi, p, r, beta,
+                                                   vg, on_ground)
         self._w_ail(ail)
         self._w_rud(rud)
 
@@ -360,17 +392,76 @@ class JSBSimPlant:
     def advance(self, n: int) -> int:
         """Run up to ``n`` steps; stop early after the first step that ends with ground contact.
 
-        Returns the number of steps taken. This is the loop's hot path: one JSBSim step, one
-        property read for the contact check and, every few steps, the lateral hold.
+        Returns the number of steps taken. The same steps as ``n`` calls of :meth:`step` with a
+        contact check after each, arranged for speed (this is the loop's hot path):
+
+        - the steps run in blocks ending at the next lateral-hold update or impairment onset. Only a
+          block's first step can need the lateral hold or a new resolution of the controls (commands
+          arrive between calls), so the rest are plain ``run()``s, with the thrust PI before each
+          while a thrust request is held;
+        - the contact check reads one property, the CG height, once per block. A CG higher than
+          ``CONTACT_CHECK_HEIGHT_FT`` + (block steps)·dt·``MAX_CLOSING_SPEED_FPS`` cannot bring a
+          contact point down within the block. Lower than that (or NaN), it is read after every step.
         """
-        hagl = self._r["hagl"]
+        run, hagl = self._run, self._r["hagl"]
         clear = CONTACT_CHECK_HEIGHT_FT
-        step = self.step
-        for i in range(n):
-            step()
-            if hagl() <= clear and any(self.contacts()):
-                return i + 1
-        return n
+        closing_per_step = self.dt_s * MAX_CLOSING_SPEED_FPS
+        every = self._lateral_every
+        k = start = self._steps
+        end = k + n
+        h = hagl()  # the CG height after the last step, as every step's contact check reads it
+        while k < end:
+            # the block's first step: what step() does before run()
+            phase = k % every
+            if phase == 0:
+                self._lateral_step(h <= clear and self._touching())
+            if self._dirty or k >= self._next_onset_step:
+                self._write_controls()
+            elif self._thrust_tracking:
+                self._apply_controls()  # the same as _write_controls() here (see there)
+            # steps in this block: to the next lateral update or to n, whichever comes first (min),
+            # and an onset step starts a new block (inf: none pending)
+            m = every - phase if every - phase < end - k else end - k
+            if self._next_onset_step - k < m:
+                m = max(1, self._next_onset_step - k)
+            high = h - clear > m * closing_per_step  # False for a NaN height
+            track, saturated = self._thrust_tracking, self._saturated
+            if high and not track and not saturated:
+                # the common case: high up, no thrust request, the elevator within its range:
+                # m bare steps, one height read
+                for i in range(m):
+                    if not run():
+                        self._steps = k + i
+                        raise RuntimeError("JSBSim run() returned False")
+                k += m
+                self._steps = k
+                h = hagl()
+                if h <= clear and self._touching():  # cannot happen within the closing-speed bound
+                    return k - start
+                continue
+            # otherwise step() step by step: the thrust PI before every step (its first step's is
+            # done above), the saturation clock, the height read after every step when low
+            for i in range(m):
+                if track and i:
+                    self._apply_controls()  # the same as _write_controls() here (see there)
+                if saturated:
+                    self.elevator_saturated_s += self.dt_s
+                if not run():
+                    raise RuntimeError("JSBSim run() returned False")
+                k += 1
+                self._steps = k
+                if not high or i == m - 1:
+                    h = hagl()
+                    if h <= clear and self._touching():
+                        return k - start
+        return k - start
+
+    def _touching(self) -> bool:
+        """Any contact point on the ground: ``any(self.contacts())`` once the CG is low enough."""
+        for w in self._wow:
+            if w() > 0.5:
+                return True
+        return False
 
     # -- reading -------------------------------------------------------------------------
     def contacts(self) -> tuple[bool, bool, bool]:
@@ -378,54 +469,38 @@ class JSBSimPlant:
 
         Fast path: with the CG higher than ``CONTACT_CHECK_HEIGHT_FT`` no contact point can touch.
         """
-        if self._r["hagl"]() > CONTACT_CHECK_HEIGHT_FT:
+        return self._contacts(self._r["hagl"]())
+
+    def _contacts(self, hagl_ft: float) -> tuple[bool, bool, bool]:
+        """:meth:`contacts` for a CG height already read (``state()`` reads it once for both)."""
+        if hagl_ft > CONTACT_CHECK_HEIGHT_FT:
             return _NO_CONTACT
-        wow = self._wow
-        main = any(wow[i]() > 0.5 for i in P.MAIN_UNITS)
-        nose = wow[P.NOSE_UNIT]() > 0.5
-        other = any(wow[i]() > 0.5 for i in range(len(wow)) if i not in P.MAIN_UNITS and i != P.NOSE_UNIT)
+        main = any(w() > 0.5 for w in self._wow_main)
+        nose = self._wow_nose() > 0.5
+        other = any(w() > 0.5 for w in self._wow_other)
         return main, nose, other
 
     def state(self) -> AircraftState:
-        r = self._r
-        n, e = r["n"](), r["e"]()
-        ch, sh = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        vt = r["vt"]()
-        hdot = r["hdot"]()
-        main, nose, other = self.contacts()
-        theta = r["theta"]()
+        """The current :class:`AircraftState` (once per law step): every property read in one pass over
+        bound getters, the state built positionally in field order by ``make_state`` (the same frozen
+        object as ``AircraftState(...)``, at a fraction of the cost)."""
+        (vt, vc, u, w, alpha, beta, qbar, rho, phi, theta, psi, p, q, r, hdot, vg, n, e, hagl,
+         thrust, throttle, elev, flap, mass, wheel0, wheel1) = [g() for g in self._state_inputs]
+        ch, sh = self._cos_h, self._sin_h
+        main, nose, other = self._contacts(hagl)
         gamma = math.asin(max(-1.0, min(1.0, hdot / vt))) if vt > 1.0 else 0.0
-        return AircraftState(
-            time_s=self.time_s,
-            airspeed_tas_fps=vt,
-            airspeed_kcas=r["vc"](),
-            u_fps=r["u"](),
-            w_fps=r["w"](),
-            alpha_rad=r["alpha"](),
-            beta_rad=r["beta"](),
-            qbar_psf=r["qbar"](),
-            density_slug_ft3=r["rho"](),
-            phi_rad=r["phi"](),
-            theta_rad=theta,
-            psi_rad=r["psi"](),
-            p_radps=r["p"](),
-            q_radps=r["q"](),
-            r_radps=r["r"](),
-            gamma_rad=gamma,
-            downrange_ft=n * ch + e * sh,
-            crossrange_ft=-n * sh + e * ch,
-            altitude_agl_ft=r["hagl"](),
-            wheel_height_ft=min(a() for a in self._main_agl),
-            sink_rate_fps=-hdot,
-            ground_speed_fps=r["vg"](),
-            thrust_lbf=r["thrust"](),
-            throttle_norm=r["throttle"](),
-            elevator_deg=r["elev"](),
-            flaps_deg=r["flap"](),
-            mass_slug=r["mass"](),
-            main_contact=main,
-            nose_contact=nose,
-            other_contact=other,
+        return make_state(
+            self._steps * self.dt_s,  # time_s
+            vt, vc, u, w, alpha, beta, qbar, rho,  # airspeed_tas_fps ... density_slug_ft3
+            phi, theta, psi, p, q, r,  # phi_rad ... r_radps
+            gamma,  # gamma_rad
+            n * ch + e * sh,  # downrange_ft
+            -n * sh + e * ch,  # crossrange_ft
+            hagl,  # altitude_agl_ft
+            min(wheel0, wheel1),  # wheel_height_ft: the lower main wheel (P.MAIN_UNITS)
+            -hdot,  # sink_rate_fps
+            vg, thrust, throttle, elev, flap, mass,  # ground_speed_fps ... mass_slug
+            main, nose, other,  # main_contact, nose_contact, other_contact
         )
 
     def stats(self) -> dict[str, float]:

@@ -55,18 +55,34 @@ class LateralHold:
 
         ``track_error_rad`` is the ground-track angle minus the reference track angle.
         """
+        return self.command_positional(dt_s, crossrange_ft, track_error_rad, phi_rad, p_radps, r_radps, beta_rad,
+                                       ground_speed_fps, on_ground)
+
+    def command_positional(self, dt_s: float, crossrange_ft: float, track_error_rad: float, phi_rad: float,
+                           p_radps: float, r_radps: float, beta_rad: float, ground_speed_fps: float,
+                           on_ground: bool) -> tuple[float, float]:
+        """:meth:`command` with positional arguments in the same order (the plant calls it at 20 Hz)."""
         g = self.gains
-        chi_c_err = -math.atan2(crossrange_ft, g.lookahead_ft)  # χ_c − χ_ref
-        e_chi = _wrap_pi(track_error_rad - chi_c_err)  # χ − χ_c
-        chi_dot_c = -e_chi / g.tau_track_s
-        phi_c = math.atan(max(ground_speed_fps, 1.0) * chi_dot_c / G0_FPS2)
         lim = g.bank_limit_deg * DEG_TO_RAD
         if on_ground:
-            phi_c = 0.0
-        phi_c = min(max(phi_c, -lim), lim)
+            phi_c = 0.0  # wings level on the ground (the track terms below would be discarded)
+        else:
+            chi_c_err = -math.atan2(crossrange_ft, g.lookahead_ft)  # χ_c − χ_ref
+            e_chi = (track_error_rad - chi_c_err + math.pi) % (2.0 * math.pi) - math.pi  # χ − χ_c, _wrap_pi inline
+            chi_dot_c = -e_chi / g.tau_track_s
+            # V is at least 1 ft/s: `1.0 if 1.0 > V else V` is max(V, 1.0), written out (this runs at
+            # 20 Hz; the clamps below likewise spell out min(max(x, lo), hi) with the same NaN behaviour)
+            v = 1.0 if 1.0 > ground_speed_fps else ground_speed_fps
+            phi_c = math.atan(v * chi_dot_c / G0_FPS2)
+        phi_c = -lim if -lim > phi_c else phi_c
+        phi_c = lim if lim < phi_c else phi_c
         e_phi = phi_c - phi_rad
         if not on_ground:
-            self._integral = min(max(self._integral + g.ki_phi_per_rad_s * e_phi * dt_s, -0.3), 0.3)
+            i = self._integral + g.ki_phi_per_rad_s * e_phi * dt_s
+            i = -0.3 if -0.3 > i else i
+            self._integral = 0.3 if 0.3 < i else i
         aileron = g.k_phi_per_rad * e_phi - g.k_p_per_radps * p_radps + self._integral
         rudder = -g.k_beta_per_rad * beta_rad + (0.0 if on_ground else g.k_r_per_radps * r_radps)
-        return min(max(aileron, -1.0), 1.0), min(max(rudder, -1.0), 1.0)
+        aileron = -1.0 if -1.0 > aileron else aileron
+        rudder = -1.0 if -1.0 > rudder else rudder
+        return (1.0 if 1.0 < aileron else aileron), (1.0 if 1.0 < rudder else rudder)

@@ -6,8 +6,11 @@ Rows (each a ratio of two timings taken in this run; CPU time by ``time.process_
 minimum over ``--repeats`` repetitions, because the machine is shared and loaded):
 
 (a) c182 engine-out landing (5000 ft → 45 kft) with an SDRE step at the law rate (10 Hz) vs bare
-    JSBSim (``FGFDMExec.run`` in a Python loop from the same trimmed start) for the same number of
-    steps. If ``"sdre"`` is registered in ``landing.laws.LAWS`` that law flies; otherwise (stated in
+    JSBSim flying the same flight: an untimed run records every property write of the plant with its
+    step, the bare run replays them around ``FGFDMExec.run`` in a plain Python loop (bench_loop.py;
+    ``run()`` from the trim with the controls held is no reference: the glide spirals in and JSBSim's
+    state is NaN for most of the steps).
+    If ``"sdre"`` is registered in ``landing.laws.LAWS`` that law flies; otherwise (stated in
     the table) a benchmark-local wrapper flies the baseline law and, at every update, also computes
     Paper I's SDRE control (eq. 32) on A(x), B(x) of the current state — the SDRE cost without an
     experimental law's flight path. Measured with the fast solver and with the scipy reference.
@@ -15,8 +18,9 @@ minimum over ``--repeats`` repetitions, because the machine is shared and loaded
 (c) the SDRE step ``control(A, B, x, τ)`` (Paper I eqs 27–32) on the states of the real landing
     of (b), in order, τ decreasing: scipy reference / fast, with the process's BLAS threads and
     with BLAS limited to one thread around the step.
-(d) per-step cost of the loop's own work beside JSBSim: plant ``step`` vs bare ``run``, ``state()``,
-    the contact check, and (closed-loop − bare − law) per step, each in µs and as a share of a bare step.
+(d) per-call cost of the loop's own work beside JSBSim, in flight (bench_loop.per_call: a fresh
+    trimmed plant, its first 10 s): ``advance(12)`` per step vs bare ``run``, ``state()``, the lateral
+    hold, the contact check, the judge; and (closed-loop − bare − law) per step, in bare steps.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import bench_loop  # noqa: E402  (same directory: the replay reference and the per-call costs)
 from guidance.sdc import PaperISDC  # noqa: E402
 from guidance.sdre import FiniteHorizonSDRE  # noqa: E402
 from guidance.sdre_fast import FastFiniteHorizonSDRE  # noqa: E402
@@ -170,16 +175,21 @@ def closed_loop(make, repeats: int):
     return best
 
 
-def bare(steps: int, repeats: int) -> float:
-    """Min CPU s of ``steps`` bare ``FGFDMExec.run()`` calls from the same trimmed start."""
+def bare(make, repeats: int) -> float:
+    """Min CPU s of bare JSBSim flying the flight of the law ``make`` builds: one untimed flight records
+    the plant's property writes, then ``bench_loop.replay_cpu`` replays them (same steps, same state)."""
+    s = scenario()
+    plant = build_plant(s)
+    writes = bench_loop.record_writes(plant)
+    with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+        fly(plant, make(s, plant), LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
+            t_max_s=s.t_max_s)
+    steps = plant._steps
+    plant.close()
     best = math.inf
     for _ in range(repeats):
-        plant = build_plant(scenario())
-        run = plant._fdm.run  # the bare JSBSim step, nothing of ours around it
-        t0 = time.process_time()
-        for _ in range(steps):
-            run()
-        best = min(best, time.process_time() - t0)
+        plant = build_plant(s)
+        best = min(best, bench_loop.replay_cpu(plant, writes, steps))
         plant.close()
     return best
 
@@ -220,8 +230,8 @@ def main(argv=None) -> int:
 
     # (b) baseline closed loop vs bare
     cpu_b, steps_b, law_b, res_b = closed_loop(make_law, reps)
-    bare_b = bare(steps_b, reps)
-    row("(b) baseline landing / bare JSBSim (same steps)", cpu_b / bare_b,
+    bare_b = bare(make_law, reps)
+    row("(b) baseline landing / bare JSBSim replay (same flight)", cpu_b / bare_b,
         f"{steps_b} steps; loop {cpu_b:.3f} s, bare {bare_b:.3f} s ({steps_b / bare_b:,.0f} steps/s), "
         f"law {law_b:.3f} s; {res_b.outcome}")
 
@@ -243,37 +253,50 @@ def main(argv=None) -> int:
     for what, maker in cases:
         for label, cls in (("fast", FastFiniteHorizonSDRE), ("scipy reference", FiniteHorizonSDRE)):
             cpu_a, steps_a, law_a, res_a = closed_loop(maker(cls), reps)
-            bare_a = bare(steps_a, reps)
+            bare_a = bare(maker(cls), reps)
             fb = res_a.law_stats.get("sdre_fast_reference_fallbacks", res_a.law_stats.get("riccati_fast_reference_fallbacks", 0))
             row(f"(a) {label}: {what} / bare JSBSim", cpu_a / bare_a,
                 f"{steps_a} steps; loop {cpu_a:.3f} s, bare {bare_a:.3f} s, law {law_a:.3f} s; "
                 f"{res_a.outcome} ({res_a.touchdown.reason[:60]}); {fb:.0f} fall-backs")
 
-    # (c) SDRE step: reference / fast on the landing's states
+    # (c) SDRE step: reference / fast on the landing's states, per fast-step implementation (numba kernel,
+    # numpy path); the kernel is loaded (or compiled, once per machine) before anything is timed
+    from guidance import sdre_fast
+    from guidance.sdre_fast import FastFiniteHorizonRiccati
+
+    warm_s = sdre_fast.warm_up()
+
+    def make_fast(kernel):
+        def make():
+            sd = FastFiniteHorizonSDRE(Q, R, S, state_scale=SCALE)
+            sd._solver = FastFiniteHorizonRiccati(kernel=kernel)  # bench-local choice of implementation
+            return sd
+        return make
+
+    kernels = ["numba", "numpy"] if sdre_fast.KERNEL == "numba" else ["numpy"]
     for threads in (None, 1):
         ctx = blas_threads(threads) if threads else contextlib.nullcontext(0)
         with ctx as nlibs:
             go_r, n, _ = sdre_steps(res_b, lambda: FiniteHorizonSDRE(Q, R, S, state_scale=SCALE))
-            go_f, _, sd_f = sdre_steps(res_b, lambda: FastFiniteHorizonSDRE(Q, R, S, state_scale=SCALE))
-            t_r, t_f = cpu_min(go_r, reps), cpu_min(go_f, reps)
-        st = sd_f.stats()
+            t_r = cpu_min(go_r, reps)
+            timed = []
+            for kernel in kernels:
+                go_f, _, sd_f = sdre_steps(res_b, make_fast(kernel))
+                timed.append((kernel, cpu_min(go_f, reps), sd_f.stats()))
         tag = "process BLAS threads" if threads is None else f"BLAS 1 thread ({nlibs} OpenBLAS libs)"
-        row(f"(c) SDRE step scipy / fast, {tag}", t_r / t_f,
-            f"{n} states; reference {t_r / n * 1e6:.0f} us, fast {t_f / n * 1e6:.0f} us; "
-            f"fast path {st['fast_fast']:.0f}/{st['fast_calls']:.0f}, Newton steps {st['fast_newton_iterations']:.0f}")
+        for kernel, t_f, st in timed:
+            note = f"kernel warm-up {warm_s:.2f} s untimed" if kernel == "numba" else sdre_fast.KERNEL_ERROR[:60]
+            row(f"(c) SDRE step scipy / fast ({kernel}), {tag}", t_r / t_f,
+                f"{n} states; reference {t_r / n * 1e6:.0f} us, fast {t_f / n * 1e6:.1f} us; "
+                f"fast path {st['fast_fast']:.0f}/{st['fast_calls']:.0f}, Newton steps "
+                f"{st['fast_newton_iterations']:.0f}; {note}")
 
     # (d) loop overhead per step
-    plant = build_plant(scenario())
-    n = 20_000
-    run = plant._fdm.run
-    t_run = cpu_min(lambda: [run() for _ in range(n)], 1) / n
-    t_step = cpu_min(lambda: [plant.step() for _ in range(n)], 1) / n
-    t_state = cpu_min(lambda: [plant.state() for _ in range(n)], 1) / n
-    t_cont = cpu_min(lambda: [plant.contacts() for _ in range(n)], 1) / n
-    plant.close()
-    row("(d) plant.step() / bare run()", t_step / t_run, f"{t_step * 1e6:.2f} us vs {t_run * 1e6:.2f} us")
-    row("(d) plant.state() / bare run()", t_state / t_run, f"{t_state * 1e6:.2f} us, called once per law step")
-    row("(d) plant.contacts() above 30 ft / bare run()", t_cont / t_run, f"{t_cont * 1e6:.2f} us")
+    pc = bench_loop.per_call(reps)  # in flight (the first 10 s of a fresh plant), min over repeats
+    t_run = pc["run()"]
+    for name, us in pc.items():
+        if name != "run()":
+            row(f"(d) {name} / bare run()", us / t_run, f"{us:.2f} us vs {t_run:.2f} us")
     over = (cpu_b - bare_b - law_b) / steps_b
     row("(d) loop overhead per step (b: loop - bare - law) / bare step", over / (bare_b / steps_b),
         f"{over * 1e6:.2f} us per step")

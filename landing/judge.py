@@ -117,17 +117,20 @@ class TouchdownJudge:
             return True
         lim = self.limits
         reason = None
+        # the degree views are the state's own properties (math.degrees of the radian fields), inlined
+        phi_deg, theta_deg = math.degrees(state.phi_rad), math.degrees(state.theta_rad)
+        alpha_deg = math.degrees(state.alpha_rad)
         if state.airspeed_kcas > lim.vne_kcas:
             reason = f"overspeed {state.airspeed_kcas:.0f} KCAS > V_NE {lim.vne_kcas:.0f}"
-        elif abs(state.phi_deg) > lim.bank_limit_deg:
-            reason = f"bank {state.phi_deg:.0f} deg beyond {lim.bank_limit_deg:.0f}"
-        elif abs(state.theta_deg) > lim.pitch_limit_deg:
-            reason = f"pitch {state.theta_deg:.0f} deg beyond {lim.pitch_limit_deg:.0f}"
-        if state.alpha_deg > lim.alpha_stall_deg:
+        elif abs(phi_deg) > lim.bank_limit_deg:
+            reason = f"bank {phi_deg:.0f} deg beyond {lim.bank_limit_deg:.0f}"
+        elif abs(theta_deg) > lim.pitch_limit_deg:
+            reason = f"pitch {theta_deg:.0f} deg beyond {lim.pitch_limit_deg:.0f}"
+        if alpha_deg > lim.alpha_stall_deg:
             if self._stall_since is None:
                 self._stall_since = state.time_s
             elif state.time_s - self._stall_since >= self.stall_persist_s:
-                reason = f"stall: alpha {state.alpha_deg:.1f} deg > {lim.alpha_stall_deg:.0f} for {self.stall_persist_s} s"
+                reason = f"stall: alpha {alpha_deg:.1f} deg > {lim.alpha_stall_deg:.0f} for {self.stall_persist_s} s"
         else:
             self._stall_since = None
         if reason:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from operator import attrgetter
+from operator import attrgetter, itemgetter
 from pathlib import Path
 
 import numpy as np
@@ -93,17 +93,19 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     command = Command()
     timed_out = False
     step = 0
+    touched = False  # judge.touched_down, kept in a local (it changes only in observe_contact)
+    advance, read_state, update, internals_of = plant.advance, plant.state, law.update, law.internals
     while True:
-        if step % law_every == 0 and not judge.touched_down:
+        if not touched and step % law_every == 0:
             if judge.observe_flight(state):
                 break
             try:
-                command = law.update(state.time_s, state)
+                command = update(state.time_s, state)
             except _LAW_ERRORS as err:
                 judge.fail(f"law failure: {type(err).__name__}: {err}", state)
                 break
             plant.command(command)
-            internals = law.internals()
+            internals = internals_of()
             rows.append(_state_row(state))
             internals_rows.append(internals)
             cmd_rows.append(_command_row(command, cmd_rows))
@@ -114,25 +116,25 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             break
         # in flight, run to the next law step in one call (the plant stops early at a contact);
         # after the first contact, one step at a time to watch for a bounce
-        n = 1 if judge.touched_down else min(law_every - step % law_every, n_max - step)
+        n = 1 if touched else min(law_every - step % law_every, n_max - step)
         try:
-            step += plant.advance(n)
+            step += advance(n)
         except (RuntimeError, ArithmeticError) as err:
             judge.fail(f"plant failure: {err}", state)
             break
-        state = plant.state()
+        state = read_state()
         if len(plant.events) > n_events_seen:
             for ev in plant.events[n_events_seen:]:
                 events.append(ev)
                 _call(sinks, "on_event", *ev)
             n_events_seen = len(plant.events)
-        if judge.touched_down or state.any_contact:
-            was = judge.touched_down
+        if touched or state.main_contact or state.nose_contact or state.other_contact:  # state.any_contact
             done = judge.observe_contact(state)
-            if not was and judge.touched_down:
+            if not touched and judge.touched_down:
+                touched = True
                 # record the contact state itself as the last row of the flight history
                 rows.append(_state_row(state))
-                internals_rows.append(law.internals())
+                internals_rows.append(internals_of())
                 cmd_rows.append(_command_row(command, cmd_rows))
             if done:
                 break
@@ -152,11 +154,15 @@ def _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law
     return result
 
 
+_NO_COMMAND = (math.nan,) * len(COMMAND_COLUMNS)
+
+
 def _command_row(command: Command, previous: list[tuple]) -> tuple:
-    """Held command values (the last set value when a field is None)."""
-    last = previous[-1] if previous else (math.nan,) * len(COMMAND_COLUMNS)
-    vals = (command.elevator_deg, command.throttle_norm, command.thrust_lbf, command.flaps_deg)
-    return tuple(last[i] if v is None else float(v) for i, v in enumerate(vals))
+    """Held command values (the last set value when a field is None), in COMMAND_COLUMNS order."""
+    e0, t0, f0, d0 = previous[-1] if previous else _NO_COMMAND
+    e, t, f, d = command.elevator_deg, command.throttle_norm, command.thrust_lbf, command.flaps_deg
+    return (e0 if e is None else float(e), t0 if t is None else float(t),
+            f0 if f is None else float(f), d0 if d is None else float(d))
 
 
 def _touchdown_events(report: TouchdownReport) -> list[tuple[float, str]]:
@@ -176,8 +182,15 @@ def _history(rows, internals_rows, cmd_rows) -> dict[str, np.ndarray]:
         for j, name in enumerate(COMMAND_COLUMNS):
             hist[name] = carr[:, j]
         keys = sorted({k for d in internals_rows for k in d})
-        for k in keys:
-            hist[f"law_{k}"] = np.array([d.get(k, math.nan) for d in internals_rows], dtype=float)
+        if keys and all(len(d) == len(keys) for d in internals_rows):
+            # every row has every key (the usual case): one pass over the rows for all keys
+            get = itemgetter(*keys) if len(keys) > 1 else (lambda d, k=keys[0]: (d[k],))
+            larr = np.array([get(d) for d in internals_rows], dtype=float)
+            for j, k in enumerate(keys):
+                hist[f"law_{k}"] = np.ascontiguousarray(larr[:, j])
+        else:
+            for k in keys:
+                hist[f"law_{k}"] = np.array([d.get(k, math.nan) for d in internals_rows], dtype=float)
     else:
         for name in STATE_COLUMNS + COMMAND_COLUMNS:
             hist[name] = np.empty(0)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from operator import attrgetter
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,12 +73,44 @@ class AircraftState:
         return self.main_contact or self.nose_contact or self.other_contact
 
     def is_finite(self) -> bool:
-        # a NaN or inf anywhere makes the sum non-finite (inf - inf is NaN)
-        return math.isfinite(sum([getattr(self, name) for name in _FLOAT_FIELDS]))
+        # a NaN or inf anywhere makes the sum non-finite (inf - inf is NaN); _float_values reads the
+        # float fields as one tuple in one C call (the judge asks this at every law step)
+        return math.isfinite(sum(_float_values(self)))
 
 
 STATE_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState))
 _FLOAT_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState) if f.type == "float")
+_float_values = attrgetter(*_FLOAT_FIELDS)
+
+
+class _StateBuilder:
+    """Mutable twin of :class:`AircraftState`: the same slots in the same order, nothing else.
+
+    Used only by :func:`make_state`. A frozen dataclass's ``__init__`` stores each field through
+    ``object.__setattr__`` (≈ 0.2–0.3 µs a field here, ~8 µs for the 30 fields); plain slot
+    stores are several times cheaper. Python allows ``__class__`` assignment between classes with
+    the same slot layout, so the finished object is an ordinary frozen :class:`AircraftState`.
+    """
+
+    __slots__ = STATE_COLUMNS
+
+
+# The twin's __init__, one positional parameter per field, generated from STATE_COLUMNS the way
+# dataclasses generates AircraftState's own (so it cannot fall out of step with the fields).
+_init_source = ("def __init__(self, " + ", ".join(STATE_COLUMNS) + "):\n"
+                + "".join(f"    self.{name} = {name}\n" for name in STATE_COLUMNS))
+_init_namespace: dict = {}
+exec(_init_source, {}, _init_namespace)  # source built from the dataclass's own field names only
+_StateBuilder.__init__ = _init_namespace["__init__"]
+
+
+def make_state(*values) -> AircraftState:
+    """``AircraftState(*values)`` (positional, in STATE_COLUMNS order) at a fraction of the cost:
+    the same frozen object (equal, same hash, same repr), built as its mutable twin and then given its
+    class. For the plants' hot path; anywhere else call ``AircraftState(...)``."""
+    state = _StateBuilder(*values)
+    state.__class__ = AircraftState
+    return state
 
 
 @dataclass(frozen=True, slots=True)

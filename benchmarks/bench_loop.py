@@ -1,0 +1,273 @@
+"""Issue 9 (b), (d) and the loop's share of (a): what the closed loop costs above bare JSBSim.
+
+Run: ``OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/bench_loop.py [--repeats 3] [--out CSV]
+[--laws baseline,sdre]``
+
+Every figure is a ratio of two CPU times (``time.process_time``) taken in this run, each the minimum
+over ``--repeats`` repetitions; the repetitions of the closed loop and of the bare reference are
+interleaved, so a load change on the shared machine hits both alike.
+
+- (b) ``fly()`` of the c182 engine-out landing (5000 ft → 45 kft) with a law, divided by bare JSBSim
+  flying the same flight: an untimed run records every property write of the plant with its step;
+  the bare run replays those writes at the same steps around ``FGFDMExec.run`` in a plain Python loop
+  (checked: it ends in the same state, bit for bit). For comparison also the reference of
+  ``bench_speed.py`` (``run()`` from the trimmed start with the controls held; that glide spirals in
+  and JSBSim's state is NaN for most of its steps).
+- loop share: (closed loop − bare − the law's own ``update``) / bare, i.e. everything the loop adds
+  per step besides the law, in bare steps. This is the loop's part of (a) when the law is ``sdre``.
+- (d) per-call costs in flight (a fresh trimmed plant, high above the ground): ``run()``,
+  ``advance(12)`` per step, ``state()``, the lateral hold, ``contacts()``, the judge's check, each in
+  µs and in bare steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from aircraft.impairments import ElevatorStuck, EngineCut  # noqa: E402
+from landing.files import atomic_path  # noqa: E402
+from landing.judge import LIMITS, TouchdownJudge  # noqa: E402
+from landing.laws import make_law  # noqa: E402
+from landing.loop import fly  # noqa: E402
+from landing.run import build_plant  # noqa: E402
+from landing.scenario import Scenario  # noqa: E402
+from landing.state import LandingTarget  # noqa: E402
+
+
+class TimedLaw:
+    """Wraps a law and adds up the process time spent in its ``update`` (the law's own cost)."""
+
+    def __init__(self, law):
+        self.law, self.cpu_s = law, 0.0
+        self.name, self.rate_hz = law.name, law.rate_hz
+
+    def reset(self, state, target):
+        self.cpu_s = 0.0
+        self.law.reset(state, target)
+
+    def update(self, t_s, state):
+        t0 = time.process_time()
+        try:
+            return self.law.update(t_s, state)
+        finally:
+            self.cpu_s += time.process_time() - t0
+
+    def internals(self):
+        return self.law.internals()
+
+    def stats(self):
+        return self.law.stats()
+
+
+def scenario(controller: str) -> Scenario:
+    """The c182 engine-out landing 5000 ft → 45 kft (``sdre``: → 50 kft, as it refuses 45 kft); for
+    ``sosm``, which flies on thrust alone, Paper II's case 2 (elevator stuck at −2°, 4000 ft → 100 kft)."""
+    if controller == "sosm":
+        return Scenario(aircraft="c182", impairments=(ElevatorStuck(-2.0),), altitude_ft=4000.0,
+                        downrange_ft=100_000.0, controller="sosm", t_max_s=1800.0)
+    return Scenario(aircraft="c182", impairments=(EngineCut(),), altitude_ft=5000.0,
+                    downrange_ft=50_000.0 if controller == "sdre" else 45_000.0, controller=controller)
+
+
+_WRITERS = ("_w_elev", "_w_trim", "_w_thr", "_w_mix", "_w_mag", "_w_flap", "_w_ail", "_w_rud")
+
+
+def closed_loop_once(controller: str, *, record: bool = False):
+    """(CPU s of fly(), steps flown, law CPU s, outcome, replay schedule or None, final-state probe).
+
+    With ``record`` (an untimed run) every property write of the plant is logged with its step, so
+    that :func:`bare_replay_once` can fly the same flight with nothing of ours around ``run()``.
+    """
+    s = scenario(controller)
+    plant = build_plant(s)
+    writes = record_writes(plant) if record else None
+    law = TimedLaw(make_law(s, plant))
+    with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+        t0 = time.process_time()
+        res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
+                  t_max_s=s.t_max_s)
+        cpu = time.process_time() - t0
+    steps = plant._steps
+    probe = _probe(plant)
+    plant.close()
+    return cpu, steps, law.cpu_s, res.outcome, writes, probe
+
+
+def record_writes(plant) -> list[tuple[int, str, float]]:
+    """Log every property write of ``plant`` from now on as (step, writer name, value) (untimed runs only)."""
+    writes: list[tuple[int, str, float]] = []
+    for name in _WRITERS:
+        f = getattr(plant, name)
+        setattr(plant, name, lambda v, f=f, name=name: (writes.append((plant._steps, name, v)), f(v))[1])
+    return writes
+
+
+def replay_cpu(plant, writes, steps: int) -> float:
+    """CPU s of bare JSBSim on ``plant`` (a fresh one, built as the recorded flight's) replaying
+    ``writes``: the writes at their steps, ``run()`` in a plain Python loop in between."""
+    blocks = replay_schedule(plant, writes, steps)
+    run = plant._fdm.run
+    t0 = time.process_time()
+    for pending, n in blocks:
+        for f, v in pending:
+            f(v)
+        for _ in range(n):
+            run()
+    cpu = time.process_time() - t0
+    plant._steps = steps
+    return cpu
+
+
+def _probe(plant) -> tuple[float, ...]:
+    """A few end-of-flight properties, to check that a replay flew the very same flight."""
+    r = plant._r
+    return tuple(r[k]() for k in ("t", "n", "e", "hagl", "vt", "theta", "phi", "q"))
+
+
+def replay_schedule(plant, writes, steps):
+    """[(writes before this block, steps in the block)]: property writes grouped by the step they precede."""
+    nodes = {name: getattr(plant, name) for name in _WRITERS}  # the plant's bound set_double_value
+    blocks, k, pending = [], 0, []
+    for step, name, v in writes:
+        if step != k:
+            blocks.append((pending, step - k))
+            pending, k = [], step
+        pending.append((nodes[name], v))
+    blocks.append((pending, steps - k))
+    return blocks
+
+
+def bare_replay_once(controller: str, writes, steps: int):
+    """CPU s of bare JSBSim flying the recorded flight: the same property writes at the same steps,
+    then ``run()`` in a plain loop (the writes are JSBSim's inputs, so they belong to the bare cost)."""
+    plant = build_plant(scenario(controller))
+    cpu = replay_cpu(plant, writes, steps)
+    probe = _probe(plant)
+    plant.close()
+    return cpu, probe
+
+
+def bare_held_once(steps: int, controller: str = "baseline") -> float:
+    """bench_speed.py's reference: ``steps`` bare ``run()`` calls from the trimmed start, controls held.
+    The uncontrolled engine-out c182 spirals in and JSBSim's state turns NaN after ~60 s, so most of
+    these steps are NaN steps: shown for comparison only."""
+    plant = build_plant(scenario(controller))
+    run = plant._fdm.run
+    t0 = time.process_time()
+    for _ in range(steps):
+        run()
+    cpu = time.process_time() - t0
+    plant.close()
+    return cpu
+
+
+def per_call(repeats: int, n: int = 1200) -> dict[str, float]:
+    """Per-call CPU µs in flight, min over repeats; each repeat on a fresh plant (5000 ft, 10 s of flight)."""
+    best: dict[str, float] = {}
+
+    def keep(name, dt, count):
+        best[name] = min(best.get(name, math.inf), dt / count * 1e6)
+
+    for _ in range(repeats):
+        plant = build_plant(scenario("baseline"))
+        run = plant._fdm.run
+        t0 = time.process_time()
+        for _ in range(n):
+            run()
+        keep("run()", time.process_time() - t0, n)
+        t0 = time.process_time()
+        for _ in range(n // 12):
+            plant.advance(12)
+        keep("advance(12) per step", time.process_time() - t0, n // 12 * 12)
+        state = plant.state
+        t0 = time.process_time()
+        for _ in range(n):
+            state()
+        keep("state()", time.process_time() - t0, n)
+        lat = plant._lateral_step
+        t0 = time.process_time()
+        for _ in range(n):
+            lat()
+        keep("lateral hold (one 20 Hz update)", time.process_time() - t0, n)
+        contacts = plant.contacts
+        t0 = time.process_time()
+        for _ in range(n):
+            contacts()
+        keep("contacts() above 30 ft", time.process_time() - t0, n)
+        judge = TouchdownJudge(45_000.0, LIMITS["c182"])
+        s = plant.state()
+        obs = judge.observe_flight
+        t0 = time.process_time()
+        for _ in range(n):
+            obs(s)
+        keep("judge.observe_flight()", time.process_time() - t0, n)
+        plant.close()
+    return best
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--out", type=Path, default=None, help="CSV of the table (default: none)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--laws", default="baseline,sdre")
+    args = ap.parse_args(argv)
+    reps = args.repeats
+    rows = []
+
+    def row(name, ratio, detail):
+        rows.append((name, ratio, detail))
+        print(f"{name:58s} {ratio:8.3f}  {detail}", flush=True)
+
+    print(f"process_time, min of {reps}; OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; "
+          f"load={os.getloadavg()[0]:.2f}")
+    print(f"{'figure':58s} {'ratio':>8s}  detail")
+    for controller in args.laws.split(","):
+        *_, writes, probe_rec = closed_loop_once(controller, record=True)
+        loop = bare = held = math.inf
+        pairs = []  # (loop, bare, law) of each repetition: adjacent in time, so a load change hits both
+        for _ in range(reps):
+            cpu, steps, law_s, outcome, _, probe = closed_loop_once(controller)
+            if cpu < loop:
+                loop, law = cpu, law_s
+            cpu_bare, probe_bare = bare_replay_once(controller, writes, steps)
+            bare = min(bare, cpu_bare)
+            pairs.append((cpu, cpu_bare, law_s))
+            held = min(held, bare_held_once(steps, controller))
+        same = "replay = same flight" if probe_bare == probe == probe_rec else "REPLAY DIFFERS"
+        med = statistics.median(c / b for c, b, _ in pairs)
+        med_share = statistics.median((c - b - w) / b for c, b, w in pairs)
+        row(f"(b) {controller} landing / bare JSBSim replay", loop / bare,
+            f"min/min; median of the {reps} adjacent pairs {med:.3f}; {steps} steps; loop {loop:.3f} s, bare "
+            f"{bare:.3f} s ({bare / steps * 1e6:.2f} us/step), law {law:.3f} s; {outcome}; {same}")
+        row(f"loop share ({controller}): (loop - bare - law) / bare", (loop - bare - law) / bare,
+            f"min/min; median of pairs {med_share:.3f}; {(loop - bare - law) / steps * 1e6:.2f} us per step")
+        row(f"({controller}) loop / bare held controls (bench_speed's ref)", loop / held,
+            f"held {held:.3f} s ({held / steps * 1e6:.2f} us/step, mostly NaN steps)")
+    pc = per_call(reps)
+    t_run = pc["run()"]
+    for name, us in pc.items():
+        row(f"(d) {name} / run()", us / t_run, f"{us:.2f} us")
+    print(f"load={os.getloadavg()[0]:.2f}")
+    if args.out is not None:
+        with atomic_path(args.out) as tmp, open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["figure", "ratio", "detail", "timer", "load_1min"])
+            for name, ratio, detail in rows:
+                w.writerow([name, f"{ratio:.4g}", detail, "process_time", f"{os.getloadavg()[0]:.2f}"])
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
