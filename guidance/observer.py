@@ -152,18 +152,105 @@ class ModifiedStateObserver:
             k += p
         return M, c
 
-    def step_exact(self, dt: float, x, f_plus_Bu) -> None:
-        """Advance (x̂, ŵ) by dt exactly for x and f + Bu held (augmented matrix exponential)."""
-        from scipy.linalg import expm
+    def step_exact(self, dt: float, x, f_plus_Bu, expm=None) -> None:
+        """Advance (x̂, ŵ) by dt exactly for x and f + Bu held (augmented matrix exponential).
 
-        M, c = self.linear_system(x, f_plus_Bu)
-        N = M.shape[0]
-        Aug = np.zeros((N + 1, N + 1))
-        Aug[:N, :N], Aug[:N, N] = M, c
-        z = (expm(Aug * float(dt)) @ np.append(self.pack(), 1.0))[:N]
+        expm: the matrix exponential to use (default ``scipy.linalg.expm``); any implementation of
+        the same map, e.g. the compiled one of :mod:`guidance._sdre_kernel`.
+        """
+        if expm is None:
+            from scipy.linalg import expm
+
+        Aug = self._augmented(x, f_plus_Bu)
+        N = Aug.shape[0] - 1
+        Aug *= float(dt)
+        z0 = np.empty(N + 1)
+        z0[:self.n] = self.x_hat
+        k = self.n
+        for w in self.w_hat:
+            z0[k:k + w.size] = w
+            k += w.size
+        z0[N] = 1.0
+        z = (expm(Aug) @ z0)[:N]
         if not np.all(np.isfinite(z)):
             raise ArithmeticError("observer state became non-finite")
         self.set_packed(z)
+
+    def step_exact_compiled(self, dt: float, x, f_plus_Bu) -> None:
+        """:meth:`step_exact` in one compiled call (:func:`guidance._law_kernel.observer_exact_step`, the
+        compiled expm of :mod:`guidance._sdre_kernel`) when numba is there and every Γ is scalar; else
+        :meth:`step_exact`. Same result to ~1e-13 (tests/test_sdre_law_speed.py)."""
+        from guidance import _law_kernel as lk
+
+        x = np.asarray(x, dtype=float)
+        if not lk.COMPILED:
+            return self.step_exact(dt, x, f_plus_Bu)
+        self._augmented_template()
+        if self._aug_vec is None:
+            from guidance._sdre_kernel import expm
+
+            return self.step_exact(dt, x, f_plus_Bu, expm=expm)
+        rows, _cols, gam, P_rows = self._aug_vec
+        phi = np.concatenate([np.atleast_1d(np.asarray(b[0](x), dtype=float)) for b in self._aug_blocks])
+        z0 = self.pack()
+        z = np.empty(z0.size)
+        if not lk.observer_exact_step(self._aug_T, rows, gam, P_rows, self.K2, phi, x,
+                                      np.asarray(f_plus_Bu, dtype=float), z0, float(dt), z):
+            raise ArithmeticError("observer state became non-finite")
+        self.set_packed(z)
+
+    def _augmented_template(self) -> None:
+        """Cache what the augmented matrix of :meth:`linear_system` has that does not depend on x."""
+        n = self.n
+        key = (id(self.K2), id(self.P), tuple(w.size for w in self.w_hat), tuple(id(ch) for ch in self.channels))
+        if getattr(self, "_aug_key", None) == key:
+            return
+        N = n + sum(w.size for w in self.w_hat)
+        T = np.zeros((N + 1, N + 1))
+        T[:n, :n] = -self.K2
+        blocks, k = [], n
+        for ch, w in zip(self.channels, self.w_hat):
+            p = w.size
+            T[k:k + p, k:k + p] -= ch.sigma * np.eye(p)
+            gamma = np.atleast_2d(np.asarray(ch.gamma, dtype=float))
+            blocks.append((ch.phi, ch.row, k, p, gamma if gamma.shape[0] == p else float(gamma[0, 0]),
+                           self.P[ch.row, :].copy()))
+            k += p
+        self._aug_key, self._aug_T, self._aug_blocks = key, T, blocks
+        if all(isinstance(b[4], float) for b in blocks):  # scalar Γ: every channel at once
+            rows = np.concatenate([np.full(b[3], b[1]) for b in blocks])
+            self._aug_vec = (rows, np.arange(n, N), np.concatenate([np.full(b[3], b[4]) for b in blocks]),
+                             np.ascontiguousarray(self.P[rows, :]))
+        else:
+            self._aug_vec = None
+
+    def _augmented(self, x, f_plus_Bu) -> np.ndarray:
+        """``[[M, c], [0, 0]]`` of :meth:`linear_system` (the same entries), built on a cached template.
+
+        The template holds what does not depend on x (−K2, −σI, the zero last row); only the
+        basis-dependent entries of eqs (4), (5), (9) are written per call.
+        """
+        x = np.asarray(x, dtype=float)
+        n = self.n
+        self._augmented_template()
+        Aug = self._aug_T.copy()
+        N = Aug.shape[0] - 1
+        Aug[:n, N] = np.asarray(f_plus_Bu, dtype=float) + self.K2 @ x  # eq. (4): f + Bu + K2 x
+        if self._aug_vec is not None:
+            rows, cols, gam, P_rows = self._aug_vec
+            phi = np.concatenate([np.atleast_1d(np.asarray(b[0](x), dtype=float)) for b in self._aug_blocks])
+            Aug[rows, cols] = phi  # eq. (5)
+            G_phi = gam * phi
+            Aug[n:N, :n] = -(G_phi[:, None] * P_rows)  # eq. (9): Γφ (P(x − x̂))_row
+            Aug[n:N, N] = G_phi * (P_rows @ x)
+            return Aug
+        for phi_fn, row, k, p, gamma, P_row in self._aug_blocks:
+            phi = np.atleast_1d(np.asarray(phi_fn(x), dtype=float))
+            Aug[row, k:k + p] = phi  # eq. (5)
+            G_phi = gamma * phi if isinstance(gamma, float) else gamma @ phi
+            Aug[k:k + p, :n] = -np.outer(G_phi, P_row)  # eq. (9): Γφ (P(x − x̂))_row
+            Aug[k:k + p, N] = G_phi * float(P_row @ x)
+        return Aug
 
     def step(self, dt: float, x, f_plus_Bu, substeps: int = 1) -> None:
         """Advance (x̂, ŵ) by dt with x and f + Bu held (zero-order hold), classical RK4."""

@@ -199,6 +199,7 @@ class FiniteHorizonSDRE:
             raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
         if np.min(np.linalg.eigvalsh(0.5 * (self.R + self.R.T))) <= 0:
             raise ValueError("R must be positive definite")
+        self._R_inv = np.linalg.inv(self.R)  # R is fixed: one inversion here, not a solve per step
         self.reset()
 
     def reset(self) -> None:
@@ -236,7 +237,7 @@ class FiniteHorizonSDRE:
         """Feedback gain ``R⁻¹ Bᵀ P`` (m×n), so that ``u = −gain @ x`` (eq. 32)."""
         B = _as_2d(B, "B")
         P = self.riccati(A, B, tau_s)
-        return np.linalg.solve(self.R, B.T @ P)
+        return self._R_inv @ (B.T @ P)
 
     def control(self, A, B, x, tau_s: float) -> np.ndarray:
         """``u = −R⁻¹ Bᵀ P(x, t) x`` (eq. 32); finite or an exception, never NaN."""

@@ -31,10 +31,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq
 
 from aircraft.c182_roskam import C182, LongitudinalAircraft
-from aircraft.units import DEG_TO_RAD, RAD_TO_DEG
-from guidance.approach import ApproachPlan, FlapConfig, GlidePolar, plan_approach, tas_fps
+from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
+from guidance import _law_kernel as _lk
+from guidance.approach import ApproachPlan, FlapConfig, GlidePolar, plan_approach
 from guidance.base import Command, LawFailure
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
 from guidance.sdc import PaperISDC
@@ -212,6 +214,14 @@ def _phi_aq_row(x):
     return np.array([1.0, x[1], x[2]])
 
 
+def _E_hat_path(w_hat, alpha, q):
+    """Ê = [ŵ_Uᵀ[1, α], ŵ_αᵀ[1, α, q], ŵ_qᵀ[1, α, q], 0, 0] (eq. 5 with the two bases above), as
+    ModifiedStateObserver.E_hat for SDREPathLaw's channels (U, α, q rows), without the generic loop."""
+    wU, wa, wq = w_hat
+    return np.array([wU[0] + wU[1] * alpha, wa[0] + wa[1] * alpha + wa[2] * q,
+                     wq[0] + wq[1] * alpha + wq[2] * q, 0.0, 0.0])
+
+
 #: c182 flap settings (JSBSim detents 0/10/20/30 deg). Speeds: glide band from JSBSim's best glide
 #: (80 KCAS clean, Facts of the brief) to the 110 KCAS touchdown-window limit of issue 3; flap extension
 #: below V_FE (C182 POH: 140 KIAS for 10°, 95 KIAS beyond). float_ft: flare gate (35 ft) to touchdown.
@@ -302,14 +312,17 @@ class SDREPathLaw(_SDREReporting):
     command θ_c = α_f − asin(ṡ_c/U) + P·(ṡ − ṡ_c) + I (α_f: α low-passed, so the path flattens at
     the α the aircraft needs as it slows), capped at ``flare_pitch_max_deg``; flown by the SDRE with
     ``flare_Q_diag`` about [U, α, 0, h, θ_c].
+
+    Cost per update (issue 9): the design model's f, B, its divided-difference SDC, the learned glide
+    and the planning polar's γ(U) are compiled (:mod:`guidance._law_kernel`, the same equations as
+    :mod:`guidance.sdc` / :class:`guidance.approach.GlidePolar`); the observer steps in one compiled
+    call; the roots (speed on the polar, α of the reference) are scipy's brentq on those functions as
+    before, so the commands are the ones the Python code gave (tests/test_sdre_law_speed.py: 1e-9 rad).
     """
 
     name = "sdre-path"
 
     def __init__(self, config: SDREPathConfig | None = None):
-        from guidance.sdc import divided_difference_sdc
-
-        self._dd_sdc = divided_difference_sdc
         self.config = c = config or SDREPathConfig()
         self.rate_hz = c.rate_hz
         self.name = "sdre-path" if c.adaptation else "sdre-path-noadapt"
@@ -323,6 +336,7 @@ class SDREPathLaw(_SDREReporting):
         self._observer = ModifiedStateObserver(np.array(c.K2_diag), chans)
         self._models = {k: PaperISDC(ac) for k, ac in c.design_models().items()}
         self._model = self._models[min(self._models)]
+        self._p = _lk.model_params(self._model)
         self.plan = None
         self._internals: dict = {}
         self._stats: dict = {}
@@ -350,8 +364,13 @@ class SDREPathLaw(_SDREReporting):
                              f"{plan[0]:.0f}-{plan[1]:.0f} ft")
         self.plan = plan
         self._polars = c.polars
+        self._polar_p = {k: _lk.polar_params(pol) for k, pol in c.polars.items()}
         self._flaps_in = min(self._models)  # the setting the aircraft flies now (its design model)
         self._model = self._models[self._flaps_in]
+        self._p = _lk.model_params(self._model)
+        # the final's mean polar angle is taken at a fixed height: its density once per flight
+        self._h_fin = 0.5 * (plan.h_key_ft + c.flare_height_ft)
+        self._rho_fin = {k: float(pol.aircraft.density_slug_ft3(self._h_fin)) for k, pol in c.polars.items()}
         self._observer.reset(x)
         self._sdre.reset()
         self._sdre_flare.reset()
@@ -370,21 +389,33 @@ class SDREPathLaw(_SDREReporting):
                        "plan_E0_ft": state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * c.aircraft.g_fps2)}
 
     # -- equilibria ------------------------------------------------------------------------
-    def _glide(self, h, alpha):
+    def _glide(self, h, alpha, rho=None):
         """(U, θ, δe) of the equilibrium glide at α on the design model (+ Ê with adaptation), or None.
 
         The observer's bases in the U̇, α̇, q̇ rows depend on α and q only, so at q = 0 Ê is a
-        function of α alone and the learned glides form a one-parameter family in α.
+        function of α alone and the learned glides form a one-parameter family in α. Ê at q = 0 is
+        read from the weights, eq. (5) with the bases [1, α] (U̇) and [1, α, q] (α̇, q̇) of
+        :func:`_phi_U_row`, :func:`_phi_aq_row`; the glide is :func:`guidance.sdc.glide_at_alpha`
+        (compiled: :func:`guidance._law_kernel.glide_U`). ``rho``: ρ(h) if the caller has it.
         """
-        from guidance.sdc import glide_at_alpha
+        r = self._glide_fn(h, rho)(alpha)
+        return None if math.isnan(r[0]) else r
 
-        E = self._observer.E_hat(np.array([0.0, alpha, 0.0, h, 0.0]))[:3] if self.config.adaptation else (0.0, 0.0, 0.0)
-        return glide_at_alpha(self._model, h, alpha, E)
+    def _glide_fn(self, h, rho=None):
+        """α ↦ (U, θ, δe) of :meth:`_glide` at height h (NaN U for None), the per-solve constants bound once."""
+        if rho is None:
+            rho = float(self._model._rho(h))
+        p, glide = self._p, _lk.glide_U
+        if not self.config.adaptation:
+            return lambda a: glide(p, rho, a, 0.0, 0.0, 0.0, 30)
+        wU, wa, wq = self._observer.w_hat  # channel order of __init__: U, α, q
+        u0, u1 = float(wU[0]), float(wU[1])
+        a0, a1 = float(wa[0]), float(wa[1])
+        q0, q1 = float(wq[0]), float(wq[1])
+        return lambda a: glide(p, rho, a, u0 + u1 * a, a0 + a1 * a, q0 + q1 * a, 30)
 
     def _alpha_where(self, fn, lo=-0.08, hi=0.3):
         """The α in [lo, hi] where fn(α) changes sign (brentq), or the end nearer to zero."""
-        from scipy.optimize import brentq
-
         flo, fhi = fn(lo), fn(hi)
         if not (math.isfinite(flo) and math.isfinite(fhi)):
             return None
@@ -392,29 +423,41 @@ class SDREPathLaw(_SDREReporting):
             return lo if abs(flo) < abs(fhi) else hi
         return brentq(fn, lo, hi, xtol=1e-8)
 
-    def _reference(self, h, U_r):
-        """(U, α, δe, γ): the (learned) equilibrium glide flown at airspeed U_r."""
+    def _reference(self, h, U_r, rho=None):
+        """(U, α, δe, γ): the (learned) equilibrium glide flown at airspeed U_r (ρ(h): ``rho`` if given)."""
+        glide_at, seen = self._glide_fn(h, rho), {}
+
+        def glide(a):  # brentq evaluates the bracket ends again and ends on an evaluated α: each once
+            r = seen.get(a)
+            if r is None:
+                r = seen[a] = glide_at(a)
+            return r
+
         def fn(a):
-            r = self._glide(h, a)
-            return math.nan if r is None else r[0] - U_r
+            return glide(a)[0] - U_r  # NaN where there is no glide
 
         a = self._alpha_where(fn)
-        r = None if a is None else self._glide(h, a)
-        if r is None:
+        r = None if a is None else glide(a)
+        if r is None or math.isnan(r[0]):
             return self._fallback(U_r)
         self._z = (r[0], a, r[2], r[1] - a)
         return self._z
 
     def _speed_for(self, polar, h, gamma_c, U_lo, U_hi):
-        """The speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper)."""
-        from scipy.optimize import brentq
+        """The speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper).
 
-        g_lo, g_hi = polar.gamma_rad(h, U_lo) - gamma_c, polar.gamma_rad(h, U_hi) - gamma_c
+        ``polar``: the flap setting's key in the planning polars; γ(U) is
+        :meth:`guidance.approach.GlidePolar.gamma_rad` (compiled: :func:`guidance._law_kernel.polar_gamma`,
+        ρ(h) once).
+        """
+        pp, gam = self._polar_p[polar], _lk.polar_gamma
+        rho = float(self._polars[polar].aircraft.density_slug_ft3(h))
+        g_lo, g_hi = gam(pp, rho, U_lo) - gamma_c, gam(pp, rho, U_hi) - gamma_c
         if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
             return U_lo
         if g_hi >= 0.0:  # even the fastest is shallower
             return U_hi
-        return brentq(lambda U: polar.gamma_rad(h, U) - gamma_c, U_lo, U_hi, xtol=1e-3)
+        return brentq(lambda U: gam(pp, rho, U) - gamma_c, U_lo, U_hi, xtol=1e-3)
 
     def _fallback(self, U_r):
         self._stats["learned_trim_fallbacks"] += 1
@@ -426,7 +469,7 @@ class SDREPathLaw(_SDREReporting):
     def update(self, t_s: float, state: AircraftState) -> Command:
         c, p = self.config, self.plan
         x = SDRELaw.paper_state(state)
-        if not np.all(np.isfinite(x)):
+        if not all(map(math.isfinite, x)):
             raise LawFailure(f"non-finite state at t = {t_s:.2f} s: {x}")
         cfg = p.config
         # flaps: commanded once below their extension speed; the design model follows the surface
@@ -435,15 +478,21 @@ class SDREPathLaw(_SDREReporting):
         if self._flap_cmd is not None and self._flaps_in != cfg.flaps_deg and state.flaps_deg >= cfg.flaps_deg - 0.5:
             self._flaps_in = cfg.flaps_deg
             self._model = self._models[cfg.flaps_deg]
+            self._p = _lk.model_params(self._model)
             self._z = None
-        m = self._model
+        m, mp = self._model, self._p
         g = m.aircraft.g_fps2
+        fx, bx = np.empty(5), np.empty(5)
         try:
             dt = t_s - self._t_last
             if dt > 0:
                 x_mid = 0.5 * (x + self._x_last)
-                self._observer.step_exact(dt, x_mid, m.f(x_mid) + m.B(x_mid)[:, 0] * self._u_last)
-            B = m.B(x)
+                if not _lk.f_B(mp, x_mid, fx, bx):  # the design model's f(x) + B(x)u (PaperISDC.f, .B)
+                    raise ArithmeticError(f"SDC factorization needs U >= {_lk.U_MIN_FPS} ft/s, got {x_mid[0]!r}")
+                self._observer.step_exact_compiled(dt, x_mid, fx + bx * self._u_last)
+            if not _lk.f_B(mp, x, fx, bx):
+                raise ArithmeticError(f"SDC factorization needs U >= {_lk.U_MIN_FPS} ft/s, got {x[0]!r}")
+            B = bx.reshape(5, 1)
             hw, X = state.wheel_height_ft, state.downrange_ft
             gs = max(state.ground_speed_fps, 1.0)
             E = hw + x[0] * x[0] / (2.0 * g)
@@ -457,9 +506,8 @@ class SDREPathLaw(_SDREReporting):
             # final spends energy at the polar's mean glide angle over [V_app, U] — steeper than V_app's own
             # when the drag rises fast with speed (full flap) — and, with the pull-up's transient, never
             # less than V_app's (measured: clean finals from 100 kt fly V_app's angle)
-            pol = self._polars[self._flaps_in]
-            h_fin = 0.5 * (p.h_key_ft + c.flare_height_ft)
-            g_mean = float(np.mean([pol.gamma_rad(h_fin, u) for u in np.linspace(p.U_app_fps, max(x[0], p.U_app_fps), 5)]))
+            g_mean = _lk.polar_gamma_mean(self._polar_p[self._flaps_in], self._rho_fin[self._flaps_in],
+                                          p.U_app_fps, max(x[0], p.U_app_fps), 5)  # at h_fin = ½(h_key + h_flare)
             g_fin = min(g_mean, p.gamma_app_rad)
             E_gate = c.flare_height_ft + p.U_app_fps ** 2 / (2.0 * g)
             x_key = p.x_gate_ft - (p.E_key_ft - E_gate) / math.tan(-g_fin)
@@ -474,15 +522,19 @@ class SDREPathLaw(_SDREReporting):
                     v_lo, v_hi = cfg.v_glide_min_kcas, cfg.v_glide_max_kcas
                 if self._flaps_in != cfg.flaps_deg:  # slow down to extend the flap
                     v_hi = max(v_lo, min(v_hi, cfg.v_flap_extend_kcas - 5.0))
-                U_c = self._speed_for(self._polars[self._flaps_in], x[3], gamma_c,
-                                      tas_fps(m, x[3], v_lo), tas_fps(m, x[3], v_hi))
-                U_r, a_r, _de_learned, g_r = self._reference(x[3], U_c)
+                rho = float(m._rho(x[3]))  # design-model density at h, for the speed band and the glide
+                sqrt_sigma = math.sqrt(rho / m.aircraft.rho0_slug_ft3)  # guidance.approach.tas_fps
+                U_c = self._speed_for(self._flaps_in, x[3], gamma_c,
+                                      v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma)
+                U_r, a_r, _de_learned, g_r = self._reference(x[3], U_c, rho)
                 x_r = np.array([U_r, a_r, 0.0, x[3], g_r + a_r])
                 # feedforward: the design model's own q̇ = 0 elevator at x_r; the mismatch is cancelled once,
                 # by the adaptive term −B⁺Ê (Paper I §2.2), not again inside the reference
                 ac = m.aircraft
                 de_r = -(ac.Cm0 + ac.Cmalpha_per_rad * a_r) / ac.Cmde_per_rad
-                A = self._dd_sdc(lambda xx: m.f(xx) + m.B(xx)[:, 0] * de_r, x, x_r, self._scale)
+                A = np.empty((5, 5))  # guidance.sdc.divided_difference_sdc of f + B δe_r about x_r
+                if not _lk.dd_sdc(mp, x, x_r, self._scale, de_r, 1e-6, A):
+                    raise ArithmeticError(f"SDC factorization needs U >= {_lk.U_MIN_FPS} ft/s near {x_r}")
                 tau = max((p.x_gate_ft - X) / gs, 1.0)
                 sink_c = math.nan
             else:
@@ -508,8 +560,9 @@ class SDREPathLaw(_SDREReporting):
                 gamma_c = math.nan
             sdre = self._sdre_flare if self._flaring else self._sdre
             u_fb = -float((sdre.gain(A, B, tau) @ (x - x_r))[0])  # Paper I eq. (32) on x − x_r
-            E_hat = self._observer.E_hat(x)
-            u_ad = float(adaptive_control(B, E_hat)[0]) if c.adaptation else 0.0
+            E_hat = _E_hat_path(self._observer.w_hat, x[1], x[2])
+            # −B⁺Ê (Paper I §2, observer.adaptive_control) for the single column b: −bᵀÊ / bᵀb
+            u_ad = -float(bx @ E_hat) / float(bx @ bx) if c.adaptation else 0.0
         except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError) as err:
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
         u = de_r + u_fb + u_ad
