@@ -223,6 +223,11 @@ def main(argv=None) -> int:
         rows.append((name, ratio, detail))
         print(f"{name:62s} {ratio:9.3f}  {detail}", flush=True)
 
+    # compile (or load from numba's cache) the SDRE step and the law's kernels before anything is timed
+    from guidance import _law_kernel, sdre_fast
+
+    sdre_fast.warm_up()
+    _law_kernel.warm_up()
     blas_env = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     print(f"process_time, min of {reps}; OPENBLAS_NUM_THREADS={blas_env}; cores={os.cpu_count()}; "
           f"load={os.getloadavg()[0]:.2f}")
