@@ -1,6 +1,6 @@
 """Approach planning for an engine-out landing at a commanded downrange: energy, flaps, reach.
 
-Pure functions of a design model (:class:`guidance.sdc.PaperISDC`) — no JSBSim. Used by
+Pure functions of glide polars and flap speeds — no JSBSim. Used by
 :class:`guidance.sdre_law.SDREPathLaw` (Paper I's SDRE on the elevator) and its factory's
 reachability check.
 
@@ -39,7 +39,6 @@ import numpy as np
 
 from aircraft.c182_roskam import LongitudinalAircraft
 from aircraft.units import KT_TO_FPS
-from guidance.sdc import PaperISDC
 
 
 @dataclass(frozen=True)
@@ -69,12 +68,6 @@ class ApproachPlan:
     U_app_fps: float
     window_ft: tuple[float, float]  # reachable downrange with this flap setting
     windows_ft: dict  # every setting's window {flaps_deg: (lo, hi)}
-
-
-def tas_fps(model: PaperISDC, h_ft: float, v_kcas: float) -> float:
-    """True airspeed (ft/s) of a calibrated airspeed (kt) at height h (incompressible, model density)."""
-    sigma = model._rho(h_ft) / model.aircraft.rho0_slug_ft3
-    return v_kcas * KT_TO_FPS / math.sqrt(sigma)
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ from scipy.optimize import brentq
 from aircraft.c182_roskam import C182, LongitudinalAircraft
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import _law_kernel as _lk
-from guidance.approach import ApproachPlan, FlapConfig, GlidePolar, plan_approach
+from guidance.approach import ApproachPlan, FlapConfig, plan_approach
 from guidance.base import Command, LawFailure
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
 from guidance.sdc import PaperISDC
@@ -222,30 +222,21 @@ def _E_hat_path(w_hat, alpha, q):
                      wq[0] + wq[1] * alpha + wq[2] * q, 0.0, 0.0])
 
 
-#: c182 flap settings (JSBSim detents 0/10/20/30 deg). Speeds: glide band from JSBSim's best glide
-#: (80 KCAS clean, Facts of the brief) to the 110 KCAS touchdown-window limit of issue 3; flap extension
-#: below V_FE (C182 POH: 140 KIAS for 10°, 95 KIAS beyond). float_ft: flare gate (35 ft) to touchdown.
-C182_FLAPS = (
-    FlapConfig(0.0, 82.0, 125.0, 70.0, 999.0, 800.0),
-    FlapConfig(10.0, 80.0, 115.0, 70.0, 140.0, 800.0),
-    FlapConfig(20.0, 76.0, 105.0, 70.0, 105.0, 800.0),
-    FlapConfig(30.0, 74.0, 105.0, 70.0, 105.0, 800.0),
-)
-
-
 @dataclass(frozen=True)
 class SDREPathConfig:
     """Options of :class:`SDREPathLaw`.
 
-    models: {flaps_deg: LongitudinalAircraft} — the design model of each flap setting (default:
-    Roskam's c182 for every setting; the observer learns the rest). flaps: the settings the planner
-    may choose from. flaps_deg: force one (None: the planner chooses).
+    flaps: the settings the planner may choose from (:class:`guidance.approach.FlapConfig`; the c182 and
+    c172p tables, with their sources, are ``landing.sdre_setup.FLAPS``) — required. models:
+    {flaps_deg: LongitudinalAircraft}, the design model of each setting (default: ``aircraft`` for
+    every setting; the observer learns the rest). polars: {flaps_deg: GlidePolar}, required to plan.
+    flaps_deg: force one setting (None: the planner chooses).
     """
 
     aircraft: LongitudinalAircraft = field(default=C182)
     models: dict | None = None
     polars: dict | None = None  # {flaps_deg: GlidePolar}: the planner's glides (reach, speeds, final angle)
-    flaps: tuple = C182_FLAPS
+    flaps: tuple = ()
     flaps_deg: float | None = None
     rate_hz: float = 10.0
     adaptation: bool = True
@@ -278,6 +269,8 @@ class SDREPathConfig:
         finite("sigma", self.sigma, lo=0.0)
         if self.h_key_ft <= self.flare_height_ft:
             raise InputError("h_key_ft", self.h_key_ft, f"above flare_height_ft = {self.flare_height_ft}")
+        if not self.flaps or not all(isinstance(f, FlapConfig) for f in self.flaps):
+            raise InputError("flaps", self.flaps, "one FlapConfig per flap setting (landing.sdre_setup.FLAPS)")
         if self.flaps_deg is not None:
             choice("flaps_deg", self.flaps_deg, tuple(c.flaps_deg for c in self.flaps))
 
@@ -322,8 +315,8 @@ class SDREPathLaw(_SDREReporting):
 
     name = "sdre-path"
 
-    def __init__(self, config: SDREPathConfig | None = None):
-        self.config = c = config or SDREPathConfig()
+    def __init__(self, config: SDREPathConfig):
+        self.config = c = config
         self.rate_hz = c.rate_hz
         self.name = "sdre-path" if c.adaptation else "sdre-path-noadapt"
         self._scale = np.array([100.0, 0.1, 0.1, 1000.0, 0.1])
@@ -523,7 +516,7 @@ class SDREPathLaw(_SDREReporting):
                 if self._flaps_in != cfg.flaps_deg:  # slow down to extend the flap
                     v_hi = max(v_lo, min(v_hi, cfg.v_flap_extend_kcas - 5.0))
                 rho = float(m._rho(x[3]))  # design-model density at h, for the speed band and the glide
-                sqrt_sigma = math.sqrt(rho / m.aircraft.rho0_slug_ft3)  # guidance.approach.tas_fps
+                sqrt_sigma = math.sqrt(rho / m.aircraft.rho0_slug_ft3)  # KCAS → TAS as guidance.approach.tas
                 U_c = self._speed_for(self._flaps_in, x[3], gamma_c,
                                       v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma)
                 U_r, a_r, _de_learned, g_r = self._reference(x[3], U_c, rho)

@@ -92,12 +92,16 @@ def test_without_adaptation_the_same_law_misses_and_tracks_worse():
 
 
 def test_path_config_refuses_bad_input():
+    from landing.sdre_setup import FLAPS
+
     with pytest.raises(InputError, match="R_weight"):
-        SDREPathConfig(R_weight=-1.0)
+        SDREPathConfig(flaps=FLAPS["c182"], R_weight=-1.0)
     with pytest.raises(InputError, match="h_key_ft"):
-        SDREPathConfig(h_key_ft=20.0)
+        SDREPathConfig(flaps=FLAPS["c182"], h_key_ft=20.0)
     with pytest.raises(InputError, match="flaps_deg"):
-        SDREPathConfig(flaps_deg=15.0)
+        SDREPathConfig(flaps=FLAPS["c182"], flaps_deg=15.0)
+    with pytest.raises(InputError, match="flaps"):
+        SDREPathConfig()
     r = run_scenario(Scenario(aircraft="design", altitude_ft=5000.0, downrange_ft=50_000.0, controller="sdre"))
     assert r.touchdown.outcome == "unreachable" and "paper I" in r.touchdown.reason
 
