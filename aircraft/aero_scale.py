@@ -53,7 +53,7 @@ def scaled_model_xml(aircraft: str, scales: dict[str, float]) -> ET.ElementTree:
             continue
         body = [c for c in f if c.tag != "description"]
         if len(body) != 1:
-            raise ValueError(f"{aircraft}: aero/coefficient/{name} has {len(body)} expressions, expected one")
+            raise ValueError(f"{aircraft}: {COEFFICIENT_PREFIX}{name} has {len(body)} expressions, expected one")
         factor = ET.Element("value")
         factor.text = repr(float(scales[name]))
         expr = body[0]

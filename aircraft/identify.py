@@ -82,23 +82,8 @@ Q_GRID_RADPS = (-0.1, 0.0, 0.1)
 HELD_OUT_ELEVATOR_OFFSETS_DEG = (-1.25, 1.25)
 HELD_OUT_Q_RADPS = (-0.05, 0.05)
 
-# --- properties this module reads or writes (catalogued in aircraft/properties.py) ---
-IC_ALPHA_DEG = P.IC_ALPHA_DEG
-IC_Q_RADPS = P.IC_Q_RADPS
-IC_BETA_DEG = P.IC_BETA_DEG
-WING_AREA_FT2 = P.WING_AREA_FT2
-CHORD_FT = P.CHORD_FT
-AERO_RP_X_IN = P.AERO_RP_X_IN
-AERO_RP_Z_IN = P.AERO_RP_Z_IN
-IYY_SLUG_FT2 = P.IYY_SLUG_FT2
-ELEVATOR_POS_RAD = P.ELEVATOR_POS_RAD
-Q_AERO_RADPS = P.Q_AERO_RADPS
-CI2VEL_S = P.CI2VEL_S
-ALPHADOT_RADPS = P.ALPHADOT_RADPS
-DRAG_AERO_LBF = P.DRAG_AERO_LBF
-LIFT_AERO_LBF = P.LIFT_AERO_LBF
-M_AERO_LBFFT = P.M_AERO_LBFFT
-ALPHADOT_PROPERTY = "aero/alphadot-rad_sec"  # the XML dependency that marks an α̇ term
+# properties read and written here are in the catalogue, aircraft/properties.py (P.IC_ALPHA_DEG, …);
+# the α̇ dependency that marks an α̇ term in the XML is P.ALPHADOT_RADPS.path
 
 
 class IdentificationError(RuntimeError):
@@ -240,7 +225,7 @@ def _aero_functions(model: str) -> dict[str, dict[str, bool]]:
         for f in axis.findall("function"):
             path = f.get("name") or ""
             if path.startswith(P.AERO_COEFFICIENT_PREFIX):
-                fns[path] = any((p.text or "").strip() == ALPHADOT_PROPERTY for p in f.iter("property"))
+                fns[path] = any((p.text or "").strip() == P.ALPHADOT_RADPS.path for p in f.iter("property"))
         out[name] = fns
     for axis in ("DRAG", "LIFT", "PITCH"):
         if axis not in out:
@@ -265,7 +250,7 @@ class _Sampler:
         io.set(P.IC_H_AGL_FT, altitude_ft)
         io.set(P.IC_VT_FPS, airspeed_fps)
         io.set(P.IC_GAMMA_DEG, 0.0)
-        io.set(IC_BETA_DEG, 0.0)
+        io.set(P.IC_BETA_DEG, 0.0)
         io.set(P.FLAP_CMD_NORM, flaps_deg / P.FLAP_FULL_DEG)
         # The flap is a rate-limited kinematic; with the trim flag set it jumps to the command in one pass.
         fdm.set_trim_status(True)
@@ -280,10 +265,10 @@ class _Sampler:
         self.adot_lift = [p for p, d in axes["LIFT"].items() if d]
         self.adot_drag = [p for p, d in axes["DRAG"].items() if d]
         self.adot_pitch = [p for p, d in axes["PITCH"].items() if d]
-        self.S = io.get(WING_AREA_FT2)
-        self.cbar = io.get(CHORD_FT)
+        self.S = io.get(P.WING_AREA_FT2)
+        self.cbar = io.get(P.CHORD_FT)
         self.weight_lbf = io.get(P.WEIGHT_LBF)
-        self.iyy = io.get(IYY_SLUG_FT2)
+        self.iyy = io.get(P.IYY_SLUG_FT2)
         # The surface angle at full down / full up command, measured (the FCS scales −1…0…1 onto lo…0…hi).
         self.elevator_limits_rad = tuple(self._elevator_at(cmd) for cmd in (-1.0, 1.0))
         self.transfer_check = 0.0
@@ -291,7 +276,7 @@ class _Sampler:
     def _elevator_at(self, cmd_norm: float) -> float:
         self.io.set(P.ELEVATOR_CMD_NORM, cmd_norm)
         self.fdm.run_ic()
-        return self.io.get(ELEVATOR_POS_RAD)
+        return self.io.get(P.ELEVATOR_POS_RAD)
 
     def _coefficient_node(self, path: str):
         return self.io.node(P.Prop(path, "lbf or lbf*ft", -P.INF, P.INF, False, "aero coefficient function"))
@@ -299,8 +284,8 @@ class _Sampler:
     def _arm_ft(self) -> tuple[float, float]:
         """Body-axis vector CG → AERORP (x forward, z down), ft; structural axes are x aft, z up."""
         io = self.io
-        return (-(io.get(AERO_RP_X_IN) - io.get(P.CG_X_IN)) * IN_TO_FT,
-                -(io.get(AERO_RP_Z_IN) - io.get(P.CG_Z_IN)) * IN_TO_FT)
+        return (-(io.get(P.AERO_RP_X_IN) - io.get(P.CG_X_IN)) * IN_TO_FT,
+                -(io.get(P.AERO_RP_Z_IN) - io.get(P.CG_Z_IN)) * IN_TO_FT)
 
     @staticmethod
     def _transfer(arm, alpha, lift, drag) -> float:
@@ -313,17 +298,17 @@ class _Sampler:
     def sample(self, alpha_rad: float, elevator_rad: float, q_radps: float):
         """(α, δe, q, q̂, CL, CD, Cm) as JSBSim evaluates them; α, δe, q read back from JSBSim."""
         io, fdm = self.io, self.fdm
-        io.set(IC_ALPHA_DEG, alpha_rad * RAD_TO_DEG)
-        io.set(IC_Q_RADPS, q_radps)
+        io.set(P.IC_ALPHA_DEG, alpha_rad * RAD_TO_DEG)
+        io.set(P.IC_Q_RADPS, q_radps)
         lo, hi = self.elevator_limits_rad
         io.set(P.ELEVATOR_CMD_NORM, elevator_rad / hi if elevator_rad >= 0 else -elevator_rad / lo)
         fdm.run_ic()
         alpha = io.get(P.ALPHA_RAD)
-        de = io.get(ELEVATOR_POS_RAD)
-        q = io.get(Q_AERO_RADPS)
-        qhat = q * io.get(CI2VEL_S)
+        de = io.get(P.ELEVATOR_POS_RAD)
+        q = io.get(P.Q_AERO_RADPS)
+        qhat = q * io.get(P.CI2VEL_S)
         qbar_S = io.get(P.QBAR_PSF) * self.S
-        lift, drag, m_total = io.get(LIFT_AERO_LBF), io.get(DRAG_AERO_LBF), io.get(M_AERO_LBFFT)
+        lift, drag, m_total = io.get(P.LIFT_AERO_LBF), io.get(P.DRAG_AERO_LBF), io.get(P.M_AERO_LBFFT)
         arm = self._arm_ft()
         # Check our reading of JSBSim's total: Σ PITCH functions + transfer of (Σ LIFT, Σ DRAG) from AERORP.
         lift_sum = sum(n.get_double_value() for n in self.lift_fns.values())

@@ -98,29 +98,7 @@ def cpu_min(fn, repeats: int) -> float:
     return best
 
 
-class TimedLaw:
-    """Wraps a law and adds up the process time spent in its ``update``."""
-
-    def __init__(self, law):
-        self.law, self.cpu_s = law, 0.0
-        self.name, self.rate_hz = law.name, law.rate_hz
-
-    def reset(self, state, target):
-        self.cpu_s = 0.0
-        self.law.reset(state, target)
-
-    def update(self, t_s, state):
-        t0 = time.process_time()
-        try:
-            return self.law.update(t_s, state)
-        finally:
-            self.cpu_s += time.process_time() - t0
-
-    def internals(self):
-        return self.law.internals()
-
-    def stats(self):
-        return self.law.stats()
+TimedLaw = bench_loop.TimedLaw  # wraps a law, adds up the CPU time of its update()
 
 
 class BaselinePlusSDREStep:

@@ -111,6 +111,17 @@ class _SDREReporting:
         s.update({k: float(v) for k, v in self._stats.items()})
         return s
 
+    def _clip_and_hold(self, t_s: float, x: np.ndarray, u: float) -> float:
+        """The elevator within its limits (saturations counted); remembers (t, x, u) for the next update."""
+        c = self.config
+        lo, hi = c.elevator_min_deg * DEG_TO_RAD, c.elevator_max_deg * DEG_TO_RAD
+        if not lo <= u <= hi:
+            self._stats["elevator_saturated"] += 1
+        u = min(max(u, lo), hi)
+        self._t_last, self._x_last, self._u_last = t_s, x, u
+        self._stats["updates"] += 1
+        return u
+
 
 class SDRELaw(_SDREReporting):
     """Paper I's SDRE(+observer) law behind the loop protocol; see the module docstring."""
@@ -185,13 +196,7 @@ class SDRELaw(_SDREReporting):
             u_ad = float(adaptive_control(B, E_hat)[0]) if c.adaptation else 0.0
         except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError) as err:
             raise LawFailure(f"SDRE law at t = {t_s:.2f} s: {err}") from None
-        u = u_nom + u_ad
-        lo, hi = c.elevator_min_deg * DEG_TO_RAD, c.elevator_max_deg * DEG_TO_RAD
-        if not lo <= u <= hi:
-            self._stats["elevator_saturated"] += 1
-        u = min(max(u, lo), hi)
-        self._t_last, self._x_last, self._u_last = t_s, x, u
-        self._stats["updates"] += 1
+        u = self._clip_and_hold(t_s, x, u_nom + u_ad)
         self._internals = {
             "tau_s": float(tau),
             "elevator_sdre_deg": u_nom * RAD_TO_DEG,
@@ -374,6 +379,7 @@ class SDREPathLaw(_SDREReporting):
         self._final = False
         self._sink_i = 0.0
         self._flap_cmd = None
+        self._E_gate = c.flare_height_ft + plan.U_app_fps ** 2 / (2.0 * self._model.aircraft.g_fps2)  # at the gate
         self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0,
                        "plan_flaps_deg": float(plan.config.flaps_deg), "plan_x_gate_ft": plan.x_gate_ft,
                        "plan_x_key_ft": plan.x_key_ft, "plan_E_key_ft": plan.E_key_ft,
@@ -495,17 +501,17 @@ class SDREPathLaw(_SDREReporting):
                 self._tau_flare = hw / max(state.sink_rate_fps, 3.0)
                 self._de0 = self._u_last
                 self._alpha_f = state.alpha_rad
-            # the key point moves with the speed the final starts from: decelerating from U to V_app on the
-            # final spends energy at the polar's mean glide angle over [V_app, U] — steeper than V_app's own
-            # when the drag rises fast with speed (full flap) — and, with the pull-up's transient, never
-            # less than V_app's (measured: clean finals from 100 kt fly V_app's angle)
-            g_mean = _lk.polar_gamma_mean(self._polar_p[self._flaps_in], self._rho_fin[self._flaps_in],
-                                          p.U_app_fps, max(x[0], p.U_app_fps), 5)  # at h_fin = ½(h_key + h_flare)
-            g_fin = min(g_mean, p.gamma_app_rad)
-            E_gate = c.flare_height_ft + p.U_app_fps ** 2 / (2.0 * g)
-            x_key = p.x_gate_ft - (p.E_key_ft - E_gate) / math.tan(-g_fin)
-            if not self._final and (E <= p.E_key_ft or X >= x_key):
-                self._final = True
+            if not self._final and not self._flaring:
+                # the key point moves with the speed the final starts from: decelerating from U to V_app on
+                # the final spends energy at the polar's mean glide angle over [V_app, U] — steeper than
+                # V_app's own when the drag rises fast with speed (full flap) — and, with the pull-up's
+                # transient, never less than V_app's (measured: clean finals from 100 kt fly V_app's angle)
+                g_mean = _lk.polar_gamma_mean(self._polar_p[self._flaps_in], self._rho_fin[self._flaps_in],
+                                              p.U_app_fps, max(x[0], p.U_app_fps), 5)  # at ½(h_key + h_flare)
+                g_fin = min(g_mean, p.gamma_app_rad)
+                x_key = p.x_gate_ft - (p.E_key_ft - self._E_gate) / math.tan(-g_fin)
+                if E <= p.E_key_ft or X >= x_key:
+                    self._final = True
             if not self._flaring:
                 if self._final:  # stabilized final: the approach speed, the path as it comes
                     gamma_c = p.gamma_app_rad
@@ -558,13 +564,7 @@ class SDREPathLaw(_SDREReporting):
             u_ad = -float(bx @ E_hat) / float(bx @ bx) if c.adaptation else 0.0
         except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError) as err:
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
-        u = de_r + u_fb + u_ad
-        lo, hi = c.elevator_min_deg * DEG_TO_RAD, c.elevator_max_deg * DEG_TO_RAD
-        if not lo <= u <= hi:
-            self._stats["elevator_saturated"] += 1
-        u = min(max(u, lo), hi)
-        self._t_last, self._x_last, self._u_last = t_s, x, u
-        self._stats["updates"] += 1
+        u = self._clip_and_hold(t_s, x, de_r + u_fb + u_ad)
         self._internals = {
             "tau_s": float(tau),
             "gamma_c_deg": 0.0 if math.isnan(gamma_c) else gamma_c * RAD_TO_DEG,
