@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from landing.files import write_columns_csv
-from telemetry.options import add_cli_options as add_telemetry_options, wants_telemetry
+from telemetry.options import add_cli_options as add_telemetry_options, simulate_published, wants_telemetry
 
 
 def register(subparsers) -> None:
@@ -43,12 +43,7 @@ def run(args) -> int:
         from telemetry.sink import hover_publisher_from_args
 
         pub = hover_publisher_from_args(args, scn)
-    res = None
-    try:
-        res = simulate(scn, on_step=pub)
-    finally:
-        if pub is not None:
-            pub.finish(res)  # vehicle(s) on the ground, tlog renamed into place, link closed
+    res = simulate_published(simulate, scn, pub)
     s = res.summary()
     print(f"hover case {scn.potential}: outcome {s['outcome']}; max ‖x‖_P/ε = {s['max_norm_over_epsilon']:.4f} "
           f"(ε = {scn.epsilon:g}); tracking RMS vs reference model {s['rms_track_all_deg']:.3f} deg "

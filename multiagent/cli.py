@@ -20,7 +20,7 @@ from multiagent.control import tracking_time_bound
 from multiagent.graph import GRAPH_KINDS, AgentGraph, standard_graph
 from multiagent.reference import SineCommand, c_bar, reaching_time_bound
 from multiagent.sim import AgentScenario, simulate, write_csv
-from telemetry.options import add_cli_options as add_telemetry_options, wants_telemetry
+from telemetry.options import add_cli_options as add_telemetry_options, simulate_published, wants_telemetry
 
 #: σ = SIGMA_MARGIN · c̄ when --sigma is auto: the paper's own ratio 0.5 / 0.4353.
 SIGMA_MARGIN = 1.15
@@ -95,12 +95,7 @@ def run(args) -> int:
         from telemetry.sink import agents_publisher_from_args
 
         pub = agents_publisher_from_args(args, scn)
-    res = None
-    try:
-        res = simulate(scn, on_step=pub)
-    finally:
-        if pub is not None:
-            pub.finish(res)  # vehicle(s) on the ground, tlog renamed into place, link closed
+    res = simulate_published(simulate, scn, pub)
     wall = time.perf_counter() - t0
     g = scn.graph
     lam = g.lambda_min_F()

@@ -40,3 +40,15 @@ def _url(text: str) -> str:
 def wants_telemetry(args) -> bool:
     """True if any of the three options was given."""
     return any(getattr(args, k, None) is not None for k in ("mavlink", "tlog", "realtime"))
+
+
+def simulate_published(simulate, scn, pub):
+    """``simulate(scn, on_step=pub)``, then ``pub.finish(result)`` whatever happens (pub may be None):
+    the vehicles are put on the ground, the tlog renamed into place, the link closed."""
+    res = None
+    try:
+        res = simulate(scn, on_step=pub)
+    finally:
+        if pub is not None:
+            pub.finish(res)
+    return res

@@ -300,3 +300,4 @@ def agents_publisher_from_args(args, scn) -> AgentsTelemetry:
     publishes = getattr(args, "mavlink", None) is not None or getattr(args, "tlog", None) is not None
     # pacing alone (--realtime) sends nothing, so it needs no vehicle per agent (and no 254 limit)
     return AgentsTelemetry(telemetry_from_args(args, AgentsTelemetry.vehicles(scn, None if publishes else 1)))
+
