@@ -53,8 +53,8 @@ class EngineCut:
         return t_s >= self.onset_s
 
     def refuses(self, command, t_s: float) -> bool:
-        """True if ``command`` asks for power the dead engine cannot give."""
-        return self.active(t_s) and bool(command.throttle_norm or command.thrust_lbf)
+        """True if ``command`` asks for power the dead engine cannot give (``active`` inline: once per law step)."""
+        return t_s >= self.onset_s and bool(command.throttle_norm or command.thrust_lbf)
 
     def apply(self, controls: ControlSet, t_s: float) -> None:
         """Override the engine controls from onset on."""
@@ -84,8 +84,8 @@ class ElevatorStuck:
         return t_s >= self.onset_s
 
     def refuses(self, command, t_s: float) -> bool:
-        """True if ``command`` tries to move the frozen surface."""
-        return self.active(t_s) and command.elevator_deg is not None
+        """True if ``command`` tries to move the frozen surface (``active`` inline: once per law step)."""
+        return t_s >= self.onset_s and command.elevator_deg is not None
 
     def apply(self, controls: ControlSet, t_s: float) -> None:
         """Freeze the surface from onset on."""

@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import atan2
+from operator import itemgetter
 
 import jsbsim
 
 from aircraft import properties as P
 from aircraft.impairments import ControlSet, Impairment
-from aircraft.lateral import LateralHold, _wrap_pi
+from aircraft.lateral import LateralHold
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance.base import Command
 from landing.state import AircraftState, make_state
@@ -41,10 +43,35 @@ CONTACT_CHECK_HEIGHT_FT = 30.0
 #: A bound on how fast the CG can close on the ground (ft/s), for :meth:`JSBSimPlant.advance`: about
 #: seven times the c182's V_NE (175 KCAS ≈ 295 ft/s; the judge ends a flight beyond V_NE at the next law
 #: step). A CG higher than CONTACT_CHECK_HEIGHT_FT + m·dt·bound cannot reach contact height in m steps.
-#: (Were the bound ever exceeded, a contact would be seen at the end of the block, up to 5 steps late.)
+#: (Were the bound ever exceeded, a contact would be seen by the loop's next state(), after the advance()
+#: call, up to 11 steps late at the default rates.)
 MAX_CLOSING_SPEED_FPS = 2000.0
 _NO_CONTACT = (False, False, False)
 THRUST_KI_PER_LBF_S = 2.0e-3
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+#: What :meth:`JSBSimPlant.state` reads (``_r`` names and the main wheels' heights), in this order: the
+#: state's inputs, then the rest of the lateral hold's (:data:`_LATERAL_READS`), so that a lateral update
+#: at the step of a state() can take its inputs from there.
+_STATE_READS = ("vt", "vc", "u", "w", "alpha", "beta", "qbar", "rho", "phi", "theta", "psi", "p", "q", "r",
+                "hdot", "vg", "n", "e", "hagl", "thrust", "throttle", "elev", "flap", "mass", "wheel0", "wheel1",
+                "vn", "ve")
+_LATERAL_READS = ("n", "e", "vn", "ve", "phi", "p", "r", "beta", "vg")
+
+
+def _reader(getters):
+    """A function of no arguments that calls each of ``getters`` (bound property readers) in order and
+    returns their values as one tuple.
+
+    For the hot path: the getters are the generated function's default arguments (fast locals), so a read
+    costs its call and nothing else; a list comprehension over the getters costs 1.3–1.7 times as much
+    (its own frame, the loop, the list). The source is built from generated names only.
+    """
+    names = [f"g{i}" for i in range(len(getters))]
+    source = f"def read({', '.join(f'{n}={n}' for n in names)}):\n    return ({''.join(f'{n}(), ' for n in names)})\n"
+    namespace = dict(zip(names, getters))
+    exec(source, namespace)
+    return namespace["read"]
 
 
 class SilentLogger(jsbsim.FGLogger):
@@ -201,6 +228,7 @@ class JSBSimPlant:
         self._t0 = io.get(P.SIM_TIME_S)
         self._steps = 0
         self._onsets_reported: set[int] = set()
+        self._next_onset_step = math.inf  # the step of the next impairment onset (_track_onsets)
         self._thrust_integral = self._controls.throttle_norm
         self.refused = {"elevator": 0, "throttle": 0}
         self.elevator_saturated_s = 0.0
@@ -208,6 +236,7 @@ class JSBSimPlant:
         self._bind_hot_path()
         self._run = fdm.run
         self._saturated = False
+        self._resolved = ControlSet()  # the held controls as the impairments leave them (_write_controls)
         self._write_controls()
 
     def _reweigh(self, mass_delta_pct: float, cg_x_offset_in: float) -> None:
@@ -267,14 +296,21 @@ class JSBSimPlant:
         self._wow_nose = self._wow[P.NOSE_UNIT]
         self._wow_other = tuple(w for i, w in enumerate(self._wow) if i not in P.MAIN_UNITS and i != P.NOSE_UNIT)
         # the readers of state() and of the lateral hold, in the order those unpack them
-        r = self._r
-        a0, a1 = self._main_agl
-        self._state_inputs = tuple(r[k] for k in (
-            "vt", "vc", "u", "w", "alpha", "beta", "qbar", "rho", "phi", "theta", "psi", "p", "q", "r",
-            "hdot", "vg", "n", "e", "hagl", "thrust", "throttle", "elev", "flap", "mass")) + (a0, a1)
+        getters = dict(self._r, wheel0=self._main_agl[0], wheel1=self._main_agl[1])
+        self._read_state = _reader(tuple(getters[k] for k in _STATE_READS))
+        self._read_lateral = _reader(tuple(getters[k] for k in _LATERAL_READS))
+        # the lateral hold's inputs and the CG height picked out of state()'s reads (see _reads)
+        self._lateral_of_reads = itemgetter(*(_STATE_READS.index(k) for k in _LATERAL_READS))
+        self._hagl_index = _STATE_READS.index("hagl")
+        # state()'s reads and the step they were taken at: the lateral hold's update and advance() at that
+        # same step (the law step) use them instead of reading again (the lateral update takes them once:
+        # a repeated update at one step, as a benchmark makes, reads anew)
+        self._reads: tuple[float, ...] = ()
+        self._reads_step = -1
         self._cos_h, self._sin_h = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        self._lateral_inputs = tuple(r[k] for k in ("n", "e", "vn", "ve", "phi", "p", "r", "beta", "vg"))
         self._lateral_dt_s = self._lateral_every * self.dt_s
+        self._hagl = self._r["hagl"]
+        self._closing_per_step = self.dt_s * MAX_CLOSING_SPEED_FPS  # ft the CG can close on the ground in a step
         n = io.node
         self._w_elev = n(P.ELEVATOR_CMD_NORM).set_double_value
         self._w_trim = n(P.PITCH_TRIM_CMD_NORM).set_double_value
@@ -284,6 +320,10 @@ class JSBSimPlant:
         self._w_flap = n(P.FLAP_CMD_NORM).set_double_value
         self._w_ail = n(P.AILERON_CMD_NORM).set_double_value
         self._w_rud = n(P.RUDDER_CMD_NORM).set_double_value
+        # the elevator command's scale for a surface angle at or above 0 and below 0 (the command is
+        # angle / scale; JSBSim's FCS maps the command -1..1 onto the stops lo..hi)
+        lo, hi = self.elevator_range_deg
+        self._elev_scale_pos, self._elev_scale_neg = hi * _FCS_DEG_GAIN, lo * _FCS_DEG_GAIN
 
     @property
     def time_s(self) -> float:
@@ -291,38 +331,69 @@ class JSBSimPlant:
 
     def command(self, cmd: Command) -> None:
         """Take a law's command (held until the next one); impairments may refuse parts of it."""
-        t = self.time_s
+        t = self._steps * self.dt_s  # self.time_s
         c = self._controls
         for imp in self.impairments:
             if imp.refuses(cmd, t):
                 self.refused["elevator" if hasattr(imp, "angle_deg") else "throttle"] += 1
-        if cmd.elevator_deg is not None:
-            c.elevator_deg = cmd.elevator_deg
-        if cmd.throttle_norm is not None:
-            c.throttle_norm = min(max(cmd.throttle_norm, 0.0), 1.0)
+        # (min(max(x, lo), hi) written out as conditionals below: the same result, NaN included)
+        x = cmd.elevator_deg
+        if x is not None:
+            c.elevator_deg = x
+        x = cmd.throttle_norm
+        if x is not None:
+            x = 0.0 if 0.0 > x else x
+            c.throttle_norm = 1.0 if 1.0 < x else x
             c.thrust_lbf_request = None
-        if cmd.thrust_lbf is not None:
-            c.thrust_lbf_request = max(cmd.thrust_lbf, 0.0)
-        if cmd.flaps_deg is not None:
-            c.flaps_deg = min(max(cmd.flaps_deg, 0.0), P.FLAP_FULL_DEG)
+        x = cmd.thrust_lbf
+        if x is not None:
+            c.thrust_lbf_request = 0.0 if 0.0 > x else x  # max(x, 0.0)
+        x = cmd.flaps_deg
+        if x is not None:
+            x = 0.0 if 0.0 > x else x
+            c.flaps_deg = P.FLAP_FULL_DEG if P.FLAP_FULL_DEG < x else x
         self._dirty = True
 
     def _write_controls(self) -> None:
-        """Resolve the held command through the impairments and write it to the property tree.
+        """Resolve the held command through the impairments and write it to the property tree, the
+        thrust PI's step first if a thrust request is held.
 
-        Called when a command arrives, at an impairment onset, and every step while a thrust
-        request is being tracked; the written values stay on the tree between calls (nothing
-        else writes these properties), so the impairments hold whatever a law commands.
+        Called when a command arrives and at an impairment onset (:meth:`step` also every step while a
+        thrust request is tracked); the written values stay on the tree between calls (nothing else
+        writes these properties), so the impairments hold whatever a law commands.
         """
         t = self._steps * self.dt_s  # self.time_s
-        # a copy of the held controls for the impairments to act on (ControlSet(**vars(...)) without
-        # the keyword round trip: the same field values in a new instance)
-        c = object.__new__(ControlSet)
+        # a copy of the held controls for the impairments to act on: the held field values copied into the
+        # plant's own resolved ControlSet (nothing else holds it; a new instance each time costs more)
+        c = self._resolved
         c.__dict__.update(self._controls.__dict__)
+        for imp in self.impairments:
+            imp.apply(c, t)
+        if len(self._onsets_reported) < len(self.impairments):  # onsets to report or to wait for
+            self._track_onsets(t)
+        self._dirty = False
+        self._thrust_tracking = c.thrust_lbf_request is not None
+        if self._thrust_tracking:
+            self._thrust_step()  # sets and writes c.throttle_norm
+        else:
+            self._w_thr(c.throttle_norm)
+        lo, hi = self.elevator_range_deg
+        e = c.elevator_deg
+        self._saturated = e < lo or e > hi
+        e = lo if lo > e else e  # min(max(e, lo), hi), written out (the same result, NaN included)
+        e = hi if hi < e else e
+        self._w_elev(e / self._elev_scale_pos if e >= 0 else -e / self._elev_scale_neg)
+        self._w_trim(c.pitch_trim_deg)
+        self._w_mix(c.mixture_norm)
+        self._w_mag(c.magnetos)
+        self._w_flap(c.flaps_deg / P.FLAP_FULL_DEG)
+
+    def _track_onsets(self, t: float) -> None:
+        """Report the impairments active at ``t`` for the first time (an event each) and schedule the next
+        onset (``_next_onset_step``, inf once none is pending; then :meth:`_write_controls` stops asking)."""
         next_onset = math.inf
         reported = self._onsets_reported
         for k, imp in enumerate(self.impairments):
-            imp.apply(c, t)
             if imp.active(t):
                 if k not in reported:
                     reported.add(k)
@@ -330,43 +401,38 @@ class JSBSimPlant:
             else:
                 next_onset = min(next_onset, imp.onset_s)
         self._next_onset_step = math.ceil(next_onset / self.dt_s - 1e-9) if math.isfinite(next_onset) else math.inf
-        self._thrust_tracking = c.thrust_lbf_request is not None
-        self._dirty = False
-        self._resolved = c
-        self._apply_controls()
 
-    def _apply_controls(self) -> None:
-        """Write the resolved controls (``self._resolved``), the thrust PI step first if a request is held.
+    def _thrust_step(self) -> None:
+        """One step of the thrust inner loop of thrust-only laws: a PI on measured propeller thrust sets the
+        resolved throttle (anti-windup: the integral stays inside the throttle range) and writes it.
 
-        :meth:`advance` calls this alone on the steps where only the thrust PI has work: with no new
-        command and no onset due, resolving the held command again would give the same controls (the
-        impairments act on time only through their onsets, and the PI overwrites ``throttle_norm``
-        every time, so the previous step's value there does not matter).
+        :meth:`advance` calls this alone on the steps where only the PI has work: with no new command and no
+        onset due, resolving the held command again would give the same controls and rewrite the same
+        values but the throttle (the impairments act on time only through their onsets, and the PI
+        overwrites ``throttle_norm`` every time, so the previous step's value there does not matter).
         """
+        # (each min(max(x, 0.0), 1.0) written out as two conditionals: the same result, NaN included)
         c = self._resolved
-        if c.thrust_lbf_request is not None:
-            # Thrust-only laws: a PI loop on measured propeller thrust sets the throttle
-            # (anti-windup: the integral stays inside the throttle range).
-            err = c.thrust_lbf_request - self._r["thrust"]()
-            self._thrust_integral = min(max(self._thrust_integral + THRUST_KI_PER_LBF_S * err * self.dt_s, 0.0), 1.0)
-            c.throttle_norm = min(max(self._thrust_integral + THRUST_KP_PER_LBF * err, 0.0), 1.0)
-        lo, hi = self.elevator_range_deg
-        e = c.elevator_deg
-        self._saturated = e < lo or e > hi
-        e = min(max(e, lo), hi)
-        self._w_elev(e / (hi * _FCS_DEG_GAIN) if e >= 0 else -e / (lo * _FCS_DEG_GAIN))
-        self._w_trim(c.pitch_trim_deg)
-        self._w_thr(c.throttle_norm)
-        self._w_mix(c.mixture_norm)
-        self._w_mag(c.magnetos)
-        self._w_flap(c.flaps_deg / P.FLAP_FULL_DEG)
+        err = c.thrust_lbf_request - self._r["thrust"]()
+        i = self._thrust_integral + THRUST_KI_PER_LBF_S * err * self.dt_s
+        i = 0.0 if 0.0 > i else i
+        self._thrust_integral = i = 1.0 if 1.0 < i else i
+        u = i + THRUST_KP_PER_LBF * err
+        u = 0.0 if 0.0 > u else u
+        c.throttle_norm = u = 1.0 if 1.0 < u else u
+        self._w_thr(u)
 
     def _lateral_step(self, on_ground: bool | None = None) -> None:
         """One update of the lateral hold (every ``_lateral_every`` steps). ``on_ground``: whether a
         contact point touches now, when the caller knows it already (:meth:`advance` does); read otherwise."""
-        n, e, vn, ve, phi, p, r, beta, vg = [g() for g in self._lateral_inputs]
+        if self._reads_step == self._steps:  # state() has read them at this step
+            n, e, vn, ve, phi, p, r, beta, vg = self._lateral_of_reads(self._reads)
+            self._reads_step = -1
+        else:
+            n, e, vn, ve, phi, p, r, beta, vg = self._read_lateral()
         ch, sh = self._cos_h, self._sin_h
-        track_err = _wrap_pi(math.atan2(ve, vn) - self.heading_rad) if vn * vn + ve * ve > 1.0 else 0.0
+        # the track angle minus the heading, wrapped to [-pi, pi)
+        track_err = (atan2(ve, vn) - self.heading_rad + _PI) % _TWO_PI - _PI if vn * vn + ve * ve > 1.0 else 0.0
         if on_ground is None:
             on_ground = any(self.contacts())
         # LateralHold.command(dt, crossrange_ft=, track_error_rad=, phi_rad=, p_radps=, r_radps=, beta_rad=,
@@ -399,17 +465,20 @@ class JSBSimPlant:
           block's first step can need the lateral hold or a new resolution of the controls (commands
           arrive between calls), so the rest are plain ``run()``s, with the thrust PI before each
           while a thrust request is held;
-        - the contact check reads one property, the CG height, once per block. A CG higher than
-          ``CONTACT_CHECK_HEIGHT_FT`` + (block steps)·dt·``MAX_CLOSING_SPEED_FPS`` cannot bring a
-          contact point down within the block. Lower than that (or NaN), it is read after every step.
+        - the contact check reads one property, the CG height, and only when contact could be near: the
+          CG closes on the ground by at most dt·``MAX_CLOSING_SPEED_FPS`` a step, so a CG higher than
+          ``CONTACT_CHECK_HEIGHT_FT`` + n·dt·``MAX_CLOSING_SPEED_FPS`` at the start cannot bring a contact
+          point down within the call, and nothing is read (were the bound ever exceeded, the contact would
+          be seen by the next check after the call, ``state()``'s). Lower than that, the height is read
+          after every block, and after every step of a block that starts lower than that bound for its
+          own steps (or at a NaN height).
         """
-        run, hagl = self._run, self._r["hagl"]
-        clear = CONTACT_CHECK_HEIGHT_FT
-        closing_per_step = self.dt_s * MAX_CLOSING_SPEED_FPS
-        every = self._lateral_every
+        run, every, clear = self._run, self._lateral_every, CONTACT_CHECK_HEIGHT_FT
         k = start = self._steps
         end = k + n
-        h = hagl()  # the CG height after the last step, as every step's contact check reads it
+        # the CG height, as every step's contact check reads it (state()'s read when taken at this step)
+        h = self._reads[self._hagl_index] if self._reads_step == k else self._hagl()
+        high = h - clear > n * self._closing_per_step  # no contact within the n steps (False for a NaN height)
         while k < end:
             # the block's first step: what step() does before run()
             phase = k % every
@@ -418,43 +487,56 @@ class JSBSimPlant:
             if self._dirty or k >= self._next_onset_step:
                 self._write_controls()
             elif self._thrust_tracking:
-                self._apply_controls()  # the same as _write_controls() here (see there)
-            # steps in this block: to the next lateral update or to n, whichever comes first (min),
-            # and an onset step starts a new block (inf: none pending)
-            m = every - phase if every - phase < end - k else end - k
+                self._thrust_step()  # all that _write_controls() would change here (see there)
+            # steps in this block: to the next lateral update, to n or to the next onset (inf: none
+            # pending), whichever comes first
+            m = every - phase
+            if end - k < m:
+                m = end - k
             if self._next_onset_step - k < m:
                 m = max(1, self._next_onset_step - k)
-            high = h - clear > m * closing_per_step  # False for a NaN height
-            track, saturated = self._thrust_tracking, self._saturated
-            if high and not track and not saturated:
-                # the common case: high up, no thrust request, the elevator within its range:
-                # m bare steps, one height read
-                for i in range(m):
-                    if not run():
-                        self._steps = k + i
-                        raise RuntimeError("JSBSim run() returned False")
-                k += m
-                self._steps = k
-                h = hagl()
-                if h <= clear and self._touching():  # cannot happen within the closing-speed bound
+            if self._thrust_tracking or self._saturated or not (high or h - clear > m * self._closing_per_step):
+                # step() step by step: with a thrust request, the elevator beyond a stop, or low
+                taken, h = self._block_step_by_step(k, m, h)
+                k += taken
+                if taken < m:  # ground contact
                     return k - start
                 continue
-            # otherwise step() step by step: the thrust PI before every step (its first step's is
-            # done above), the saturation clock, the height read after every step when low
+            # the common case: high up, no thrust request, the elevator within its range: m bare steps
             for i in range(m):
-                if track and i:
-                    self._apply_controls()  # the same as _write_controls() here (see there)
-                if saturated:
-                    self.elevator_saturated_s += self.dt_s
                 if not run():
+                    self._steps = k + i
                     raise RuntimeError("JSBSim run() returned False")
-                k += 1
-                self._steps = k
-                if not high or i == m - 1:
-                    h = hagl()
-                    if h <= clear and self._touching():
-                        return k - start
+            k += m
+            self._steps = k
+            if not high:
+                h = self._hagl()
+                if h <= clear and self._touching():  # cannot happen within the closing-speed bound
+                    return k - start
         return k - start
+
+    def _block_step_by_step(self, k: int, m: int, h: float) -> tuple[int, float]:
+        """:meth:`advance`'s block of ``m`` steps from step ``k`` (CG height ``h`` before it), the block's
+        first resolution of the controls done: the thrust PI before every later step, the saturation clock,
+        and the contact check after every step when low (else after the block's last step). Returns the
+        steps taken, fewer than ``m`` when a step ended in ground contact, and the CG height read last."""
+        run, clear = self._run, CONTACT_CHECK_HEIGHT_FT
+        high = h - clear > m * self._closing_per_step  # False for a NaN height
+        track, saturated = self._thrust_tracking, self._saturated
+        for i in range(m):
+            if track and i:
+                self._thrust_step()  # all that _write_controls() would change here (see there)
+            if saturated:
+                self.elevator_saturated_s += self.dt_s
+            if not run():
+                raise RuntimeError("JSBSim run() returned False")
+            k += 1
+            self._steps = k
+            if not high or i == m - 1:
+                h = self._hagl()
+                if h <= clear and self._touching():
+                    return i + 1, h
+        return m, h
 
     def _touching(self) -> bool:
         """Any contact point on the ground: ``any(self.contacts())`` once the CG is low enough."""
@@ -484,11 +566,20 @@ class JSBSimPlant:
         """The current :class:`AircraftState` (once per law step): every property read in one pass over
         bound getters, the state built positionally in field order by ``make_state`` (the same frozen
         object as ``AircraftState(...)``, at a fraction of the cost)."""
+        self._reads = reads = self._read_state()
+        self._reads_step = self._steps
         (vt, vc, u, w, alpha, beta, qbar, rho, phi, theta, psi, p, q, r, hdot, vg, n, e, hagl,
-         thrust, throttle, elev, flap, mass, wheel0, wheel1) = [g() for g in self._state_inputs]
+         thrust, throttle, elev, flap, mass, wheel0, wheel1, _, _) = reads  # (then vn, ve: the lateral hold's)
         ch, sh = self._cos_h, self._sin_h
-        main, nose, other = self._contacts(hagl)
-        gamma = math.asin(max(-1.0, min(1.0, hdot / vt))) if vt > 1.0 else 0.0
+        main, nose, other = _NO_CONTACT if hagl > CONTACT_CHECK_HEIGHT_FT else self._contacts(hagl)  # (its fast path)
+        if vt > 1.0:
+            # asin(max(-1.0, min(1.0, hdot / vt))), the clamp written out (the same result, NaN included:
+            # min(1.0, NaN) is 1.0)
+            sin_gamma = hdot / vt
+            sin_gamma = sin_gamma if sin_gamma < 1.0 else 1.0
+            gamma = math.asin(sin_gamma if sin_gamma > -1.0 else -1.0)
+        else:
+            gamma = 0.0
         return make_state(
             self._steps * self.dt_s,  # time_s
             vt, vc, u, w, alpha, beta, qbar, rho,  # airspeed_tas_fps ... density_slug_ft3
@@ -497,7 +588,7 @@ class JSBSimPlant:
             n * ch + e * sh,  # downrange_ft
             -n * sh + e * ch,  # crossrange_ft
             hagl,  # altitude_agl_ft
-            min(wheel0, wheel1),  # wheel_height_ft: the lower main wheel (P.MAIN_UNITS)
+            wheel1 if wheel1 < wheel0 else wheel0,  # wheel_height_ft: the lower main wheel, min(wheel0, wheel1)
             -hdot,  # sink_rate_fps
             vg, thrust, throttle, elev, flap, mass,  # ground_speed_fps ... mass_slug
             main, nose, other,  # main_contact, nose_contact, other_contact

@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from math import atan, atan2
 
 from aircraft.units import DEG_TO_RAD, G0_FPS2
 
-
-def _wrap_pi(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -67,13 +67,13 @@ class LateralHold:
         if on_ground:
             phi_c = 0.0  # wings level on the ground (the track terms below would be discarded)
         else:
-            chi_c_err = -math.atan2(crossrange_ft, g.lookahead_ft)  # χ_c − χ_ref
-            e_chi = (track_error_rad - chi_c_err + math.pi) % (2.0 * math.pi) - math.pi  # χ − χ_c, _wrap_pi inline
+            chi_c_err = -atan2(crossrange_ft, g.lookahead_ft)  # χ_c − χ_ref
+            e_chi = (track_error_rad - chi_c_err + _PI) % _TWO_PI - _PI  # χ − χ_c, wrapped to [-π, π)
             chi_dot_c = -e_chi / g.tau_track_s
             # V is at least 1 ft/s: `1.0 if 1.0 > V else V` is max(V, 1.0), written out (this runs at
             # 20 Hz; the clamps below likewise spell out min(max(x, lo), hi) with the same NaN behaviour)
             v = 1.0 if 1.0 > ground_speed_fps else ground_speed_fps
-            phi_c = math.atan(v * chi_dot_c / G0_FPS2)
+            phi_c = atan(v * chi_dot_c / G0_FPS2)
         phi_c = -lim if -lim > phi_c else phi_c
         phi_c = lim if lim < phi_c else phi_c
         e_phi = phi_c - phi_rad

@@ -10,10 +10,11 @@ minimum over ``--repeats`` repetitions, because the machine is shared and loaded
     step, the bare run replays them around ``FGFDMExec.run`` in a plain Python loop (bench_loop.py;
     ``run()`` from the trim with the controls held is no reference: the glide spirals in and JSBSim's
     state is NaN for most of the steps).
-    If ``"sdre"`` is registered in ``landing.laws.LAWS`` that law flies; otherwise (stated in
-    the table) a benchmark-local wrapper flies the baseline law and, at every update, also computes
-    Paper I's SDRE control (eq. 32) on A(x), B(x) of the current state — the SDRE cost without an
-    experimental law's flight path. Measured with the fast solver and with the scipy reference.
+    Rows: the registered ``"sdre"`` law (``landing.laws.LAWS``; its update is one compiled call,
+    ``guidance._path_kernel``); the same law on its Python update (``compiled=False``: what the compiled
+    update saves); the law on the scipy reference Riccati step (then always its Python update); and a
+    benchmark-local wrapper that flies the baseline law and, at every update, also computes Paper I's
+    SDRE control (eq. 32) on A(x), B(x) of the current state — the SDRE step's cost alone.
 (b) the same landing with the baseline law vs bare JSBSim.
 (c) the SDRE step ``control(A, B, x, τ)`` (Paper I eqs 27–32) on the states of the real landing
     of (b), in order, τ decreasing: scipy reference / fast, with the process's BLAS threads and
@@ -202,10 +203,10 @@ def main(argv=None) -> int:
         print(f"{name:62s} {ratio:9.3f}  {detail}", flush=True)
 
     # compile (or load from numba's cache) the SDRE step and the law's kernels before anything is timed
-    from guidance import _law_kernel, sdre_fast
+    from guidance import _path_kernel, sdre_fast
 
     sdre_fast.warm_up()
-    _law_kernel.warm_up()
+    _path_kernel.warm_up()  # the law's compiled update and its pieces (guidance._law_kernel)
     blas_env = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
     print(f"process_time, min of {reps}; OPENBLAS_NUM_THREADS={blas_env}; cores={os.cpu_count()}; "
           f"load={os.getloadavg()[0]:.2f}")
@@ -230,11 +231,19 @@ def main(argv=None) -> int:
             return law
         return make
 
-    cases = [("baseline + SDRE step at 10 Hz (bench wrapper)", make_wrapper)]
+    def make_python_update(cls):
+        def make(s, plant):
+            law = make_registered(cls)(s, plant)
+            law.compiled = False  # the law's Python update at every step (its compiled update off)
+            return law
+        return make
+
+    cases = [("baseline + SDRE step at 10 Hz (bench wrapper)", make_wrapper, True)]
     if "sdre" in LAWS:
-        cases.append((f"registered 'sdre' law ({LAWS['sdre']})", make_registered))
-    for what, maker in cases:
-        for label, cls in (("fast", FastFiniteHorizonSDRE), ("scipy reference", FiniteHorizonSDRE)):
+        cases.append((f"registered 'sdre' law ({LAWS['sdre']})", make_registered, True))
+        cases.append(("registered 'sdre' law, its Python update", make_python_update, False))
+    for what, maker, with_reference in cases:
+        for label, cls in (("fast", FastFiniteHorizonSDRE), ("scipy reference", FiniteHorizonSDRE))[:2 if with_reference else 1]:
             cpu_a, steps_a, law_a, res_a = closed_loop(maker(cls), reps)
             bare_a = bare(maker(cls), reps)
             fb = res_a.law_stats.get("sdre_fast_reference_fallbacks", res_a.law_stats.get("riccati_fast_reference_fallbacks", 0))

@@ -23,12 +23,17 @@ Equivalence with the Python references is tested in ``tests/test_sdre_law_speed.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
 try:
     from numba import njit
 
+    from guidance import _numba_cache
+
+    # observer_exact_step's cached code inlines _sdre_kernel.expm: recompile it when that changes
+    _numba_cache.drop_stale(__file__, str(Path(__file__).with_name("_sdre_kernel.py")))
     COMPILED = True
     _jit = njit(cache=True, error_model="numpy")
     from guidance._sdre_kernel import expm as _expm  # the observer step's e^A (Al-Mohy & Higham 2009)
@@ -40,7 +45,7 @@ except ImportError:  # pragma: no cover - numba is a dependency; the Python path
 
 # model_params() layout
 (_CD0, _CDA, _CL0, _CLA, _CLDE, _CM0, _CMA, _CMQ, _CMDE, _S, _CBAR, _M, _IYY, _G, _KL, _KQ, _RHO0, _H,
- _HFIELD) = range(19)
+ _HFIELD, N_MODEL_PARAMS) = range(20)
 #: U below which the SDC factorization is refused (guidance.sdc.U_MIN_FPS)
 U_MIN_FPS = 1.0
 

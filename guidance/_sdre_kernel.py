@@ -18,9 +18,14 @@ Pieces (all on C-ordered float64 arrays):
 - :func:`lu_factor`, :func:`lu_solve`, :func:`lu_solve_t`: Gaussian elimination with partial
   pivoting (LAPACK ``dgetrf``/``dgetrs`` as loops), solving with the matrix or its transpose
   from one factorization.
-- :func:`kron_sum`: ``L(F) = I⊗F + F⊗I`` (row-major vec: ``L vec(X) = vec(F X + X Fᵀ)``).
+- :func:`lyap_sym_factor`, :func:`lyap_sym_solve`, :func:`lyap_sym_solve_other`: the Lyapunov
+  equations ``Fᵀ X + X F = C`` and ``F X + X Fᵀ = C`` on symmetric X, in its n(n+1)/2 unknowns (15
+  for n = 5), both from one LU;
+  :func:`kron_sum`: the full ``L(F) = I⊗F + F⊗I`` (row-major vec: ``L vec(X) = vec(F X + X Fᵀ)``),
+  kept as the tests' reference for the operator.
 - :func:`eig_sym`, :func:`singular_values`: cyclic Jacobi (two-sided for symmetric matrices,
-  one-sided for singular values), for the 2-norm condition numbers the reference checks.
+  one-sided for singular values), for the 2-norm condition numbers the reference checks (the
+  symmetric inversions first try the bound ‖M‖_F ‖M⁻¹‖_F, which settles almost every step).
 - :func:`step`: Newton–Kleinman on the ARE (27) from a warm start, the ALE (28), the inertia
   check, ``expm`` for (29) and the checked inversions of (30)/(31); returns a status code
   (``STATUS`` names them) instead of raising, so the caller can fall back to the reference.
@@ -77,16 +82,15 @@ _B13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1
 # ------------------------------------------------------------------------------ small dense helpers
 @_helper
 def _mm(A, B):
-    """A @ B for small matrices (loops; no BLAS call, no thread hand-off)."""
+    """A @ B for small matrices (loops; no BLAS call, no thread hand-off; the inner loop vectorizes)."""
     n, k = A.shape
     m = B.shape[1]
     C = np.zeros((n, m))
     for i in range(n):
         for p in range(k):
             a = A[i, p]
-            if a != 0.0:
-                for j in range(m):
-                    C[i, j] += a * B[p, j]
+            for j in range(m):
+                C[i, j] += a * B[p, j]
     return C
 
 
@@ -271,6 +275,83 @@ def kron_sum(F):
 
 
 @_helper
+def _vech_index(n):
+    """k(i, j) of the unknowns of a symmetric n×n matrix (i ≤ j, row by row; both triangles filled)."""
+    idx = np.empty((n, n), dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for j in range(i, n):
+            idx[i, j] = idx[j, i] = k
+            k += 1
+    return idx
+
+
+@njit(cache=True, error_model="numpy")
+def lyap_sym_factor(F, trans):
+    """LU factors of the Lyapunov operator on symmetric matrices: ``X ↦ F X + X Fᵀ`` (``trans``:
+    ``Fᵀ X + X F``) in the n(n+1)/2 unknowns of X — for n = 5 a 15×15 system instead of the 25×25
+    Kronecker sum :func:`kron_sum` (≈ 5× less elimination). Returns (LU, piv, ok, idx); ok is False on
+    an exactly zero pivot (the operator is singular: λ_i + λ_j = 0 for two eigenvalues of F)."""
+    n = F.shape[0]
+    idx = _vech_index(n)
+    m = n * (n + 1) // 2
+    M = np.zeros((m, m))
+    for i in range(n):
+        for j in range(i, n):
+            r = idx[i, j]
+            for l in range(n):
+                if trans:
+                    M[r, idx[l, j]] += F[l, i]  # (Fᵀ X)_ij = Σ_l F_li X_lj
+                    M[r, idx[i, l]] += F[l, j]  # (X F)_ij = Σ_l X_il F_lj
+                else:
+                    M[r, idx[l, j]] += F[i, l]  # (F X)_ij = Σ_l F_il X_lj
+                    M[r, idx[i, l]] += F[j, l]  # (X Fᵀ)_ij = Σ_l X_il F_jl
+    LU, piv, ok = lu_factor(M)
+    return LU, piv, ok, idx
+
+
+@njit(cache=True, error_model="numpy")
+def lyap_sym_solve(LU, piv, idx, C):
+    """The symmetric X with (operator of :func:`lyap_sym_factor`)(X) = C, for symmetric C (its upper
+    triangle is read)."""
+    n = C.shape[0]
+    m = n * (n + 1) // 2
+    b = np.empty(m)
+    for i in range(n):
+        for j in range(i, n):
+            b[idx[i, j]] = C[i, j]
+    x = lu_solve(LU, piv, b)
+    X = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = x[idx[i, j]]
+    return X
+
+
+@njit(cache=True, error_model="numpy")
+def lyap_sym_solve_other(LU, piv, idx, C):
+    """From the factors of one of the two operators of :func:`lyap_sym_factor`, the symmetric X of the
+    *other* one (factors of ``X ↦ Fᵀ X + X F`` → solves ``F X + X Fᵀ = C``, and the reverse).
+
+    In the symmetric unknowns the two operators are each other's transpose up to the weights
+    Ω = diag(1 for a diagonal unknown, 2 for an off-diagonal one): M(F) = Ω⁻¹ M(Fᵀ)ᵀ Ω. So
+    M(F) x = c is M(Fᵀ)ᵀ (Ω x) = Ω c, a transposed solve with the same LU (the weights are powers of
+    two: no rounding)."""
+    n = C.shape[0]
+    m = n * (n + 1) // 2
+    b = np.empty(m)
+    for i in range(n):
+        for j in range(i, n):
+            b[idx[i, j]] = C[i, j] if i == j else 2.0 * C[i, j]
+    y = lu_solve_t(LU, piv, b)
+    X = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = y[idx[i, j]] if i == j else 0.5 * y[idx[i, j]]
+    return X
+
+
+@_helper
 def _solve_mat(M, Bm):
     """M⁻¹ Bm (columns through one LU; a zero pivot gives non-finite numbers, checked by the caller)."""
     n, m = Bm.shape
@@ -447,6 +528,39 @@ def _pade_choice(A, A2, A4, A6):
     return 13, s
 
 
+@_helper
+def _mm_to(A, B, C):
+    """C ← A @ B (C distinct from A and B; the same sums, in the same order, as :func:`_mm`)."""
+    n, k = A.shape
+    m = B.shape[1]
+    for i in range(n):
+        for j in range(m):
+            C[i, j] = 0.0
+        for p in range(k):
+            a = A[i, p]
+            for j in range(m):
+                C[i, j] += a * B[p, j]
+
+
+@_helper
+def _lin_to(a, X, b, Y, Z):
+    """Z ← a X + b Y elementwise (Z may be X or Y)."""
+    n, m = X.shape
+    for i in range(n):
+        for j in range(m):
+            Z[i, j] = a * X[i, j] + b * Y[i, j]
+
+
+@_helper
+def _comb_to(A8, A6, A4, A2, c8, c6, c4, c2, c0, Z):
+    """Z ← c8 A⁸ + c6 A⁶ + c4 A⁴ + c2 A² + c0 I (as :func:`_comb`)."""
+    n = A2.shape[0]
+    for i in range(n):
+        for j in range(n):
+            Z[i, j] = c8 * A8[i, j] + c6 * A6[i, j] + c4 * A4[i, j] + c2 * A2[i, j]
+        Z[i, i] += c0
+
+
 @njit(cache=True, error_model="numpy")
 def expm(A):
     """Matrix exponential e^A of a square float64 matrix: scaling and squaring, Padé [m/m].
@@ -454,52 +568,62 @@ def expm(A):
     Higham 2005 Algorithm 2.3 (Padé degrees, θ_m, the U/V evaluation of degree 13 with A², A⁴, A⁶)
     with the m and s of Al-Mohy & Higham 2009 Algorithm 5.1, as ``scipy.linalg.expm`` (general
     matrix path; scipy's special handling of diagonal and triangular input is not reproduced).
+    The intermediates live in one work array (this runs at every SDRE step).
     """
     n = A.shape[0]
-    A2 = _mm(A, A)
-    A4 = _mm(A2, A2)
-    A6 = _mm(A4, A2)
+    W = np.empty((10, n, n))
+    A2, A4, A6, A8, As, U, V, T1, T2, T3 = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9]
+    _mm_to(A, A, A2)
+    _mm_to(A2, A2, A4)
+    _mm_to(A4, A2, A6)
     m, s = _pade_choice(A, A2, A4, A6)
     if m == 13:
         c = 2.0 ** (-s)
-        As = _lin(c, A, 0.0, A)
-        A2 = _lin(c * c, A2, 0.0, A2)
-        A4 = _lin(c ** 4, A4, 0.0, A4)
-        A6 = _lin(c ** 6, A6, 0.0, A6)
+        _lin_to(c, A, 0.0, A, As)
+        _lin_to(c * c, A2, 0.0, A2, A2)
+        _lin_to(c ** 4, A4, 0.0, A4, A4)
+        _lin_to(c ** 6, A6, 0.0, A6, A6)
         b = _B13
-        W1 = _comb(A2, A6, A4, A2, 0.0, b[13], b[11], b[9], 0.0)
-        W2 = _comb(A2, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1])
-        Z1 = _comb(A2, A6, A4, A2, 0.0, b[12], b[10], b[8], 0.0)
-        Z2 = _comb(A2, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0])
-        U = _mm(As, _lin(1.0, _mm(A6, W1), 1.0, W2))  # Higham 2005 eq. (2.11)
-        V = _lin(1.0, _mm(A6, Z1), 1.0, Z2)
+        _comb_to(A2, A6, A4, A2, 0.0, b[13], b[11], b[9], 0.0, T1)  # W1
+        _comb_to(A2, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1], T2)  # W2
+        _mm_to(A6, T1, T3)
+        _lin_to(1.0, T3, 1.0, T2, T3)
+        _mm_to(As, T3, U)  # Higham 2005 eq. (2.11)
+        _comb_to(A2, A6, A4, A2, 0.0, b[12], b[10], b[8], 0.0, T1)  # Z1
+        _comb_to(A2, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0], T2)  # Z2
+        _mm_to(A6, T1, T3)
+        _lin_to(1.0, T3, 1.0, T2, V)
     else:
-        A8 = _mm(A4, A4) if m == 9 else A2
         if m == 9:
+            _mm_to(A4, A4, A8)
             b = _B9
-            U = _mm(A, _comb(A8, A6, A4, A2, b[9], b[7], b[5], b[3], b[1]))
-            V = _comb(A8, A6, A4, A2, b[8], b[6], b[4], b[2], b[0])
+            _comb_to(A8, A6, A4, A2, b[9], b[7], b[5], b[3], b[1], T1)
+            _comb_to(A8, A6, A4, A2, b[8], b[6], b[4], b[2], b[0], V)
         elif m == 7:
             b = _B7
-            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1]))
-            V = _comb(A8, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0])
+            _comb_to(A2, A6, A4, A2, 0.0, b[7], b[5], b[3], b[1], T1)
+            _comb_to(A2, A6, A4, A2, 0.0, b[6], b[4], b[2], b[0], V)
         elif m == 5:
             b = _B5
-            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, 0.0, b[5], b[3], b[1]))
-            V = _comb(A8, A6, A4, A2, 0.0, 0.0, b[4], b[2], b[0])
+            _comb_to(A2, A6, A4, A2, 0.0, 0.0, b[5], b[3], b[1], T1)
+            _comb_to(A2, A6, A4, A2, 0.0, 0.0, b[4], b[2], b[0], V)
         else:
             b = _B3
-            U = _mm(A, _comb(A8, A6, A4, A2, 0.0, 0.0, 0.0, b[3], b[1]))
-            V = _comb(A8, A6, A4, A2, 0.0, 0.0, 0.0, b[2], b[0])
+            _comb_to(A2, A6, A4, A2, 0.0, 0.0, 0.0, b[3], b[1], T1)
+            _comb_to(A2, A6, A4, A2, 0.0, 0.0, 0.0, b[2], b[0], V)
+        _mm_to(A, T1, U)
     # r_m = (V − U)⁻¹ (V + U) = I + 2 (V − U)⁻¹ U
-    X = _solve_mat(_lin(1.0, V, -1.0, U), U)
+    _lin_to(1.0, V, -1.0, U, T1)
+    X = _solve_mat(T1, U)
     for i in range(n):
         for j in range(n):
             X[i, j] *= 2.0
         X[i, i] += 1.0
-    for _ in range(s):
-        X = _mm(X, X)
-    return X
+    Y = T2
+    for _ in range(s):  # squarings, between X and a work matrix
+        _mm_to(X, X, Y)
+        X, Y = Y, X
+    return X.copy() if s % 2 == 1 else X
 
 
 # ------------------------------------------------------------------------------ small symmetric helpers
@@ -525,25 +649,31 @@ def _is_pos_def(M):
 
 
 @_helper
-def _inv_sym(M, cond_max):
-    """(M⁻¹, cond₂(M)) of symmetric M from one eigendecomposition; (None-like, cond) if cond₂ > cond_max."""
-    w, V = eig_sym(M)
+def _inv_checked(M, cond_max):
+    """(M⁻¹, cond) of symmetric M, refused as the reference refuses it (``np.linalg.cond`` > cond_max,
+    then ``np.linalg.inv``): the inverse by LU with partial pivoting (what ``inv`` runs); the 2-norm
+    condition number is bounded by ‖M‖_F ‖M⁻¹‖_F, so only when that bound exceeds cond_max is cond₂
+    itself computed (max |λ| / min |λ|, Jacobi). Returns (zeros, cond) when refused, (zeros, inf) when
+    singular; the cond returned with an accepted inverse may be the bound."""
+    n = M.shape[0]
+    I = np.zeros((n, n))
+    for i in range(n):
+        I[i, i] = 1.0
+    Minv = _solve_mat(M, I)  # an exactly zero pivot gives non-finite entries
+    if not _all_finite(Minv):
+        return np.zeros_like(M), math.inf
+    c = _fro(M) * _fro(Minv)
+    if c <= cond_max:
+        return Minv, c
+    w, _V = eig_sym(M)
     lo, hi = abs(w[0]), abs(w[0])
     for x in w:
-        ax = abs(x)
-        lo = min(lo, ax)
-        hi = max(hi, ax)
-    if not lo > 0.0:
-        return np.zeros_like(M), math.inf
-    c = hi / lo
+        lo = min(lo, abs(x))
+        hi = max(hi, abs(x))
+    c = hi / lo if lo > 0.0 else math.inf
     if not c <= cond_max:
         return np.zeros_like(M), c
-    n = M.shape[0]
-    Vw = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            Vw[i, j] = V[i, j] / w[j]
-    return _mm_t(Vw, V), c
+    return Minv, c
 
 
 # ------------------------------------------------------------------------------ the step
@@ -577,13 +707,11 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
         for j in range(mB):
             Bz[i, j] = B[i, j] / T[i]  # T⁻¹ B
     G = _mm(Bz, _mm_t(Rinv, Bz))  # B R⁻¹ Bᵀ
-    # Newton–Kleinman (Paper I eq. 27): the factors of L(A_cl) give one more Newton step (transposed)
-    # and, once that step is below newton_rtol·‖P‖, the ALE (28) at the same A_cl.
-    LU = np.zeros((n * n, n * n))
-    piv = np.zeros(n * n, dtype=np.int64)
+    # Newton–Kleinman (Paper I eq. 27) on the symmetric unknowns: each step solves A_clᵀ ΔP + ΔP A_cl = −R(P);
+    # once that step is below newton_rtol·‖P‖, P is accepted and the ALE (28) is solved at the same A_cl.
     while True:
         A_cl = _lin(1.0, Az, -1.0, _mm(G, P))
-        LU, piv, ok = lu_factor(kron_sum(A_cl))
+        LU, piv, ok, idx = lyap_sym_factor(A_cl, True)
         if not ok:
             status = 2
             break
@@ -594,7 +722,7 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
         for i in range(n):
             for j in range(n):
                 Res[i, j] = -(X[i, j] + X[j, i] - WRW[i, j] + Qz[i, j])  # −R(P), eq. (27)
-        dP = _sym(lu_solve_t(LU, piv, Res.ravel()).reshape(n, n))  # A_clᵀ ΔP + ΔP A_cl = −R(P)
+        dP = lyap_sym_solve(LU, piv, idx, Res)  # A_clᵀ ΔP + ΔP A_cl = −R(P)
         step_size = _fro(dP)
         size = _fro(P)
         if not (math.isfinite(step_size) and size > 0.0):
@@ -608,7 +736,7 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
         iters += 1
         P = _lin(1.0, P, 1.0, dP)
     if status == 0:
-        E = _sym(lu_solve(LU, piv, G.ravel()).reshape(n, n))  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ
+        E = lyap_sym_solve_other(LU, piv, idx, G)  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ, the same factors
         AE = _mm(A_cl, E)
         res = 0.0
         for i in range(n):
@@ -643,12 +771,12 @@ def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max):
     """(status, K⁻¹ of eq. 31, failing cond) from eqs (29)–(30); status 0, 7, 8 or 9 (see STATUS)."""
     n = A_cl.shape[0]
     if negative:
-        K_f, c = _inv_sym(_lin(1.0, Sz, -1.0, P), cond_max)  # eq. (30)
+        K_f, c = _inv_checked(_lin(1.0, Sz, -1.0, P), cond_max)  # eq. (30)
         if not c <= cond_max:
             return 7, K_f, c
         M = expm(_lin(-tau, A_cl, 0.0, A_cl))  # e^{A_cl (t − t_f)}, both sides of eq. (29)
         K = _lin(1.0, _mm_t(_mm(M, _lin(1.0, K_f, -1.0, E)), M), 1.0, E)  # eq. (29)
-        Delta, c = _inv_sym(_sym(K), cond_max)  # K⁻¹ in eq. (31)
+        Delta, c = _inv_checked(_sym(K), cond_max)  # K⁻¹ in eq. (31)
         if not c <= cond_max:
             return 8, Delta, c
         return 0, Delta, c

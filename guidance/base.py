@@ -51,11 +51,14 @@ class Command:
     flaps_deg: float | None = None
 
     def __post_init__(self):
-        for name in ("elevator_deg", "throttle_norm", "thrust_lbf", "flaps_deg"):
-            v = getattr(self, name)
-            if v is not None and not math.isfinite(v):
-                raise LawFailure(f"law produced non-finite {name}={v}")
-        if self.throttle_norm is not None and self.thrust_lbf is not None:
+        e, t, f, d = self.elevator_deg, self.throttle_norm, self.thrust_lbf, self.flaps_deg
+        # (one expression for the common case: this runs once per law update)
+        if not ((e is None or math.isfinite(e)) and (t is None or math.isfinite(t))
+                and (f is None or math.isfinite(f)) and (d is None or math.isfinite(d))):
+            for name, v in (("elevator_deg", e), ("throttle_norm", t), ("thrust_lbf", f), ("flaps_deg", d)):
+                if v is not None and not math.isfinite(v):
+                    raise LawFailure(f"law produced non-finite {name}={v}")
+        if t is not None and f is not None:
             raise LawFailure("command sets both throttle_norm and thrust_lbf")
 
 

@@ -123,6 +123,7 @@ class FastFiniteHorizonRiccati:
         self.kernel = KERNEL if kernel == "auto" else kernel
         self.kernel_error = ""  # set if the compiled kernel failed at run time (then self.kernel = "numpy")
         self._key = self._ids = None
+        self._sd = None  # set with the weights (_setup)
         self.reset()
 
     def reset(self) -> None:
@@ -158,6 +159,9 @@ class FastFiniteHorizonRiccati:
                                         for M in (Q * TT / c, S * TT / c, R / c))
         self._Rz_inv = np.ascontiguousarray(np.linalg.inv(self._Rz))
         self._back, self._E_back = c / TT, TT
+        # the same four as one (4, n, n) array, for a caller that runs the step inside its own compiled
+        # code (guidance._path_kernel): scaled Q, scaled S, the unscaling factors of P and of E
+        self._sd = np.ascontiguousarray(np.stack([self._Qz, self._Sz, self._back, self._E_back]))
         self._ia, self._ib = _kron_index(n)
         self._pad = np.zeros(n * n + 1)
         self._n = n
@@ -355,16 +359,48 @@ class FastFiniteHorizonSDRE(FiniteHorizonSDRE):
 
     def __post_init__(self):
         self._solver = FastFiniteHorizonRiccati()
+        #: [steps, Newton iterations] that a caller's compiled code ran on this solver's weights and warm
+        #: start (``guidance._path_kernel``: it steps the warm start and ``_last_P`` in place and counts
+        #: here); :meth:`stats` books them as this object books its own compiled steps
+        self.compiled_elsewhere = np.zeros(2)
+        self._warm_buf = None
         super().__post_init__()
 
     def reset(self) -> None:
         super().reset()
         self._solver.reset()
+        self.compiled_elsewhere = np.zeros(2)
 
     def stats(self) -> dict:
         s = super().stats()
         s.update({f"fast_{k}": v for k, v in self._solver.stats().items()})
+        n, it = (int(v) for v in self.compiled_elsewhere)
+        s["solves"] += n
+        for k in ("fast_calls", "fast_fast", "fast_compiled"):
+            s[k] += n
+        s["fast_newton_iterations"] += it
         return s
+
+    def warm_start_buffers(self):
+        """A (3, n, n) array [P_ss, previous P_ss, last good P] for a caller's compiled step
+        (``guidance._path_kernel``), which steps it in place; None before the first solve.
+
+        The solver's own arrays are rebound to views of it (after a step of this object's own, which binds
+        new arrays, they are copied in first). A missing previous P_ss becomes P_ss itself: 2P − P = P
+        exactly, the start the solver takes without one.
+        """
+        sv = self._solver
+        if sv._P is None or self._last_P is None:
+            return None
+        buf = self._warm_buf
+        if buf is None or buf.shape[1:] != sv._P.shape:
+            buf = self._warm_buf = np.zeros((3, *sv._P.shape))
+        views = (sv._P, sv._P_prev, self._last_P)
+        if not all(v is not None and v.base is buf for v in views):
+            P, Pp, L = (np.array(v if v is not None else sv._P) for v in views)  # copies before any write
+            buf[0], buf[1], buf[2] = P, Pp, L
+            sv._P, sv._P_prev, self._last_P = buf[0], buf[1], buf[2]
+        return buf
 
     def _solve(self, A, B, tau: float):
         """The fast solve (its own reference fall-back inside); guards and last-good-P in the base class."""

@@ -36,6 +36,7 @@ from scipy.optimize import brentq
 from aircraft.c182_roskam import C182, LongitudinalAircraft
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import _law_kernel as _lk
+from guidance import _path_kernel as _pk
 from guidance.approach import ApproachPlan, FlapConfig, plan_approach
 from guidance.base import Command, LawFailure
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
@@ -103,12 +104,19 @@ class SDRELawConfig:
 class _SDREReporting:
     """The protocol's reporting half, shared by both SDRE laws: ``_internals``, ``_stats``, ``_sdre``."""
 
+    _counts = None  # SDREPathLaw: the compiled update's counts (guidance._path_kernel N_*)
+
     def internals(self) -> dict[str, float]:
         return dict(self._internals)
 
     def stats(self) -> dict[str, float]:
         s = {f"riccati_{k}": float(v) for k, v in self._sdre.stats().items()}
         s.update({k: float(v) for k, v in self._stats.items()})
+        counts = self._counts  # SDREPathLaw's compiled updates count here
+        if counts is not None:
+            for k, i in (("updates", _pk.N_UPDATES), ("elevator_saturated", _pk.N_SATURATED),
+                         ("learned_trim_fallbacks", _pk.N_TRIM_FALLBACKS)):
+                s[k] += float(counts[i])
         return s
 
     def _clip_and_hold(self, t_s: float, x: np.ndarray, u: float) -> float:
@@ -284,6 +292,48 @@ class SDREPathConfig:
 
 
 
+def _ls_scalar(i: int, kind=float):
+    """An attribute of SDREPathLaw kept in slot i of its state array ``_ls`` (see guidance._path_kernel)."""
+    def get(self):
+        return kind(self._ls[i])
+
+    def set(self, v):
+        self._ls[i] = v
+    return property(get, set)
+
+
+def _ls_x_last():
+    def get(self):
+        return self._ls[_pk.LS_X_LAST:_pk.LS_X_LAST + 5]
+
+    def set(self, v):
+        self._ls[_pk.LS_X_LAST:_pk.LS_X_LAST + 5] = v
+    return property(get, set)
+
+
+def _ls_reference():
+    """The last reference glide (U, α, δe, γ) or None, in ``_ls``'s LS_HAS_Z, LS_Z slots."""
+    def get(self):
+        ls = self._ls
+        return tuple(float(v) for v in ls[_pk.LS_Z:_pk.LS_Z + 4]) if ls[_pk.LS_HAS_Z] else None
+
+    def set(self, z):
+        if z is None:
+            self._ls[_pk.LS_HAS_Z] = 0.0
+        else:
+            self._ls[_pk.LS_HAS_Z] = 1.0
+            self._ls[_pk.LS_Z:_pk.LS_Z + 4] = z
+    return property(get, set)
+
+
+_NO_W = np.zeros((3, 5, 5))  # a solver's warm start before it has one (the compiled update then declines)
+
+#: SDREPathLaw.internals() keys, in the order of its update
+_INTERNALS = ("tau_s", "gamma_c_deg", "U_ref_fps", "theta_ref_deg", "elevator_ref_deg", "elevator_ad_deg",
+              "sink_cmd_fps", "energy_ft", "alpha_ref_deg", "E_U_hat_fps2", "E_alpha_hat_radps", "E_q_hat_radps2",
+              "phase")
+
+
 class SDREPathLaw(_SDREReporting):
     """Paper I's finite-horizon SDRE flying a planned engine-out approach, then a sink-rate flare.
 
@@ -311,17 +361,42 @@ class SDREPathLaw(_SDREReporting):
     the α the aircraft needs as it slows), capped at ``flare_pitch_max_deg``; flown by the SDRE with
     ``flare_Q_diag`` about [U, α, 0, h, θ_c].
 
-    Cost per update (issue 9): the design model's f, B, its divided-difference SDC, the learned glide
-    and the planning polar's γ(U) are compiled (:mod:`guidance._law_kernel`, the same equations as
-    :mod:`guidance.sdc` / :class:`guidance.approach.GlidePolar`); the observer steps in one compiled
-    call; the roots (speed on the polar, α of the reference) are scipy's brentq on those functions as
-    before, so the commands are the ones the Python code gave (tests/test_sdre_law_speed.py: 1e-9 rad).
+    Cost per update (issue 9): :meth:`update` runs the whole update as one compiled call
+    (:mod:`guidance._path_kernel`: the statements of :meth:`_update_python` one for one, on the compiled
+    design model, SDC, glide and polar of :mod:`guidance._law_kernel`, scipy's Brent algorithm and the
+    compiled Riccati step of :mod:`guidance._sdre_kernel`). :meth:`_update_python` is the readable
+    reference: it runs every step without numba (or with ``compiled=False``), and for any step the
+    compiled call declines — a Riccati cold start (the first update, the flare's first), a fast Riccati
+    step that would fall back to scipy, a root finder meeting NaN, a refused SDC — so errors and
+    fall-backs happen exactly as they always have (counted in ``stats()["python_updates"]``). Both give
+    the same commands (tests/test_sdre_law_speed.py: within 1e-9 rad of each other and of flights
+    recorded before the change).
     """
 
     name = "sdre-path"
 
-    def __init__(self, config: SDREPathConfig):
+    # the law's state between updates, in one array shared with the compiled update (guidance._path_kernel)
+    _t_last = _ls_scalar(_pk.LS_T_LAST)
+    _u_last = _ls_scalar(_pk.LS_U_LAST)
+    _flaring = _ls_scalar(_pk.LS_FLARING, bool)
+    _final = _ls_scalar(_pk.LS_FINAL, bool)
+    _sink_i = _ls_scalar(_pk.LS_SINK_I)
+    _theta0 = _ls_scalar(_pk.LS_THETA0)
+    _tau_flare = _ls_scalar(_pk.LS_TAU_FLARE)
+    _de0 = _ls_scalar(_pk.LS_DE0)
+    _alpha_f = _ls_scalar(_pk.LS_ALPHA_F)
+    _x_last = _ls_x_last()
+    _z = _ls_reference()
+
+    def __init__(self, config: SDREPathConfig, *, compiled: bool = True):
         self.config = c = config
+        self.compiled = bool(compiled) and _pk.COMPILED  # False: the Python update at every step
+        # the law's state, the observer's and the compiled update's counts: one array (guidance._path_kernel S_*)
+        self._st = np.full(_pk.S_SIZE, np.nan)
+        self._ls = self._st[_pk.S_LS:_pk.S_LS + _pk.LS_SIZE]
+        self._zobs = self._st[_pk.S_ZOBS:_pk.S_ZOBS + _pk.N_Z]
+        self._counts = self._st[_pk.S_COUNTS:_pk.S_COUNTS + _pk.N_SIZE]
+        self._out = np.zeros(_pk.OUT_SIZE)
         self.rate_hz = c.rate_hz
         self.name = "sdre-path" if c.adaptation else "sdre-path-noadapt"
         self._scale = np.array([100.0, 0.1, 0.1, 1000.0, 0.1])
@@ -370,8 +445,10 @@ class SDREPathLaw(_SDREReporting):
         self._h_fin = 0.5 * (plan.h_key_ft + c.flare_height_ft)
         self._rho_fin = {k: float(pol.aircraft.density_slug_ft3(self._h_fin)) for k, pol in c.polars.items()}
         self._observer.reset(x)
+        self._zobs[:] = self._observer.pack()  # x̂, ŵ packed: the observer's state for both updates
         self._sdre.reset()
         self._sdre_flare.reset()
+        self._ls[:] = np.nan
         self._t_last, self._x_last = state.time_s, x
         self._u_last = state.elevator_deg * DEG_TO_RAD
         self._z = None
@@ -379,13 +456,20 @@ class SDREPathLaw(_SDREReporting):
         self._final = False
         self._sink_i = 0.0
         self._flap_cmd = None
+        self._flaps_pending = plan.config.flaps_deg > 0
         self._E_gate = c.flare_height_ft + plan.U_app_fps ** 2 / (2.0 * self._model.aircraft.g_fps2)  # at the gate
         self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0,
                        "plan_flaps_deg": float(plan.config.flaps_deg), "plan_x_gate_ft": plan.x_gate_ft,
                        "plan_x_key_ft": plan.x_key_ft, "plan_E_key_ft": plan.E_key_ft,
                        "plan_reach_min_ft": plan.window_ft[0], "plan_reach_max_ft": plan.window_ft[1],
                        "plan_x0_ft": state.downrange_ft,
-                       "plan_E0_ft": state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * c.aircraft.g_fps2)}
+                       "plan_E0_ft": state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * c.aircraft.g_fps2),
+                       "python_updates": 0}
+        # the compiled update: set up at the first update after the main solver's first (Python) solve
+        self._fast, self._use_kernel = None, self.compiled
+        self._counts[:] = 0.0  # its counts; each solver books its share from these views
+        self._sdre.compiled_elsewhere = self._counts[_pk.N_MAIN_STEPS:_pk.N_MAIN_STEPS + 2]
+        self._sdre_flare.compiled_elsewhere = self._counts[_pk.N_FLARE_STEPS:_pk.N_FLARE_STEPS + 2]
 
     # -- equilibria ------------------------------------------------------------------------
     def _glide(self, h, alpha, rho=None):
@@ -466,12 +550,19 @@ class SDREPathLaw(_SDREReporting):
 
     # -- the law ---------------------------------------------------------------------------
     def update(self, t_s: float, state: AircraftState) -> Command:
-        c, p = self.config, self.plan
-        x = SDRELaw.paper_state(state)
-        if not all(map(math.isfinite, x)):
-            raise LawFailure(f"non-finite state at t = {t_s:.2f} s: {x}")
-        cfg = p.config
-        # flaps: commanded once below their extension speed; the design model follows the surface
+        if self._flaps_pending:
+            self._flaps(state)
+        if self._use_kernel:  # the compiled update (guidance._path_kernel); None: it left this step to Python
+            cmd = self._update_compiled(t_s, state)
+            if cmd is not None:
+                return cmd
+        self._stats["python_updates"] += 1
+        self._fast = None  # the Python update's solver steps bind new warm-start arrays
+        return self._update_python(t_s, state)
+
+    def _flaps(self, state: AircraftState) -> None:
+        """Flaps: commanded once below their extension speed; the design model follows the surface."""
+        cfg = self.plan.config
         if cfg.flaps_deg > 0 and self._flap_cmd is None and state.airspeed_kcas <= cfg.v_flap_extend_kcas:
             self._flap_cmd = cfg.flaps_deg
         if self._flap_cmd is not None and self._flaps_in != cfg.flaps_deg and state.flaps_deg >= cfg.flaps_deg - 0.5:
@@ -479,6 +570,85 @@ class SDREPathLaw(_SDREReporting):
             self._model = self._models[cfg.flaps_deg]
             self._p = _lk.model_params(self._model)
             self._z = None
+            self._fast = None  # the compiled update: set up again for this setting's model and polar
+        # nothing more to do once the flap is commanded and the design model follows it (or no flap)
+        self._flaps_pending = cfg.flaps_deg > 0 and (self._flap_cmd is None or self._flaps_in != cfg.flaps_deg)
+
+    # -- the compiled update -----------------------------------------------------------------
+    def _fast_setup(self):
+        """(constants, main and flare warm-start buffers, flare warm flag) for :func:`guidance._path_kernel.update`;
+        None while the main solver has no warm start (its first solve is a cold start, in Python). Where the
+        compiled update cannot stand in for this law (a solver that is not the compiled fast one, e.g. a
+        benchmark's scipy reference; a matrix Γ; another state scale) it is switched off for the flight."""
+        c, p = self.config, self.plan
+        sd, sf = self._sdre, self._sdre_flare
+        obs = self._observer
+        obs._augmented_template()
+        if not (all(isinstance(s, FiniteHorizonSDRE) and s._solver.kernel == "numba" for s in (sd, sf))
+                and obs._aug_vec is not None and obs._aug_T.shape == (_pk.N_AUG, _pk.N_AUG)):
+            self._use_kernel = False
+            return None
+        w_m = sd.warm_start_buffers()
+        if w_m is None:
+            return None
+        sv = sd._solver
+        if not np.array_equal(sv._T, self._scale):  # the kernel scales the SDC's differences and the step alike
+            self._use_kernel = False
+            return None
+        w_f = sf.warm_start_buffers()
+        cfg = p.config
+        pol = self._polars[self._flaps_in]
+        kc = np.zeros(_pk.K_SIZE)
+        cst = kc[_pk.K_CST:_pk.K_CST + _pk.C_SIZE]
+        cst[_pk.C_H_FLARE], cst[_pk.C_SINK_TD] = c.flare_height_ft, c.touchdown_sink_fps
+        cst[_pk.C_FF], cst[_pk.C_ALPHA_FILTER_S] = float(c.flare_gamma_feedforward), c.flare_alpha_filter_s
+        cst[_pk.C_PITCH_MAX_DEG], cst[_pk.C_K_SINK] = c.flare_pitch_max_deg, c.k_sink_deg_per_fps
+        cst[_pk.C_KI_SINK], cst[_pk.C_ADAPT] = c.ki_sink_deg_per_fps_s, float(c.adaptation)
+        cst[_pk.C_ELEV_MIN_DEG], cst[_pk.C_ELEV_MAX_DEG] = c.elevator_min_deg, c.elevator_max_deg
+        cst[_pk.C_U_APP], cst[_pk.C_GAMMA_APP] = p.U_app_fps, p.gamma_app_rad
+        cst[_pk.C_X_GATE], cst[_pk.C_E_KEY], cst[_pk.C_E_GATE] = p.x_gate_ft, p.E_key_ft, self._E_gate
+        cst[_pk.C_V_APP], cst[_pk.C_V_GLIDE_MIN] = cfg.v_approach_kcas, cfg.v_glide_min_kcas
+        cst[_pk.C_V_GLIDE_MAX], cst[_pk.C_V_FE] = cfg.v_glide_max_kcas, cfg.v_flap_extend_kcas
+        cst[_pk.C_RHO_FIN] = self._rho_fin[self._flaps_in]
+        cst[_pk.C_POLAR_RHO0], cst[_pk.C_POLAR_H] = pol.aircraft.rho0_slug_ft3, pol.aircraft.scale_height_ft
+        cst[_pk.C_COND_MAX], cst[_pk.C_TAU_MIN] = sd.cond_max, sd.tau_min_s
+        cst[_pk.C_NEWTON_RTOL], cst[_pk.C_ALE_RTOL], cst[_pk.C_MAX_NEWTON] = sv.newton_rtol, sv.ale_rtol, sv.max_newton
+        cst[_pk.C_R_INV] = float(sd._R_inv[0, 0])
+        rows, _cols, gam, P_rows = obs._aug_vec
+        for off, a in ((_pk.K_MP, self._p), (_pk.K_PP, self._polar_p[self._flaps_in]), (_pk.K_T, sv._T),
+                       (_pk.K_RZ_INV, sv._Rz_inv), (_pk.K_OBS_ROWS, rows), (_pk.K_OBS_GAM, gam),
+                       (_pk.K_OBS_K2, obs.K2), (_pk.K_OBS_P_ROWS, P_rows), (_pk.K_OBS_T, obs._aug_T),
+                       (_pk.K_SD_MAIN, sv._sd), (_pk.K_SD_FLARE, sf._solver._sd)):
+            if a is not None:  # (the flare solver's weights exist after its first solve)
+                kc[off:off + a.size] = np.ravel(a)
+        return kc, w_m, _NO_W if w_f is None else w_f, 0.0 if w_f is None else 1.0
+
+    def _update_compiled(self, t_s, state):
+        """The compiled update; its Command, or None if it left this step to :meth:`_update_python`."""
+        f = self._fast
+        if f is None:
+            f = self._fast = self._fast_setup()
+            if f is None:
+                return None
+        kc, w_m, w_f, flare_warm = f
+        out = self._out
+        if _pk.update(np.array((t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft,
+                                state.theta_rad, state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps,
+                                state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm)),
+                      kc, self._st, w_m, w_f, out):
+            return None
+        o = out.tolist()
+        self._internals = dict(zip(_INTERNALS, o))
+        return Command(elevator_deg=o[_pk.OUT_ELEVATOR_DEG], flaps_deg=self._flap_cmd)
+
+    # -- the Python update (the reference; every step without numba) ------------------------
+    def _update_python(self, t_s: float, state: AircraftState) -> Command:
+        c, p = self.config, self.plan
+        x = SDRELaw.paper_state(state)
+        if not all(map(math.isfinite, x)):  # (the compiled update declines such a state)
+            raise LawFailure(f"non-finite state at t = {t_s:.2f} s: {x}")
+        cfg = p.config
+        self._observer.set_packed(self._zobs)
         m, mp = self._model, self._p
         g = m.aircraft.g_fps2
         fx, bx = np.empty(5), np.empty(5)
@@ -562,7 +732,8 @@ class SDREPathLaw(_SDREReporting):
             E_hat = _E_hat_path(self._observer.w_hat, x[1], x[2])
             # −B⁺Ê (Paper I §2, observer.adaptive_control) for the single column b: −bᵀÊ / bᵀb
             u_ad = -float(bx @ E_hat) / float(bx @ bx) if c.adaptation else 0.0
-        except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError) as err:
+        except (SDRESolveError, ArithmeticError, np.linalg.LinAlgError, RuntimeError) as err:
+            # RuntimeError: brentq did not converge (not seen; a recorded failure, not a crash)
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
         u = self._clip_and_hold(t_s, x, de_r + u_fb + u_ad)
         self._internals = {
@@ -580,4 +751,5 @@ class SDREPathLaw(_SDREReporting):
             "E_q_hat_radps2": float(E_hat[2]),
             "phase": 2.0 if self._flaring else (1.0 if self._final else 0.0),
         }
+        self._zobs[:] = self._observer.pack()
         return Command(elevator_deg=u * RAD_TO_DEG, flaps_deg=self._flap_cmd)

@@ -108,11 +108,15 @@ class TouchdownJudge:
             self._bounced = True
         return state.time_s - self._contact.time_s >= self.bounce_window_s
 
-    def observe_flight(self, state: AircraftState) -> bool:
-        """Checks at the law's rate (exceedance, stall, finiteness); True ends the flight as a crash."""
+    def observe_flight(self, state: AircraftState, finite: bool | None = None) -> bool:
+        """Checks at the law's rate (exceedance, stall, finiteness); True ends the flight as a crash.
+
+        ``finite``: ``state.is_finite()`` when the caller knows it already (the loop does; it fetches every
+        field for the history anyway); asked of the state otherwise.
+        """
         if self._contact is not None:
             return False
-        if not state.is_finite():
+        if not (state.is_finite() if finite is None else finite):
             self._failure = ("non-finite state", state)
             return True
         lim = self.limits

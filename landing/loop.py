@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from operator import attrgetter, itemgetter
+from array import array
+from operator import attrgetter, methodcaller
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ import numpy as np
 from guidance.base import Command, LawFailure
 from landing.files import write_columns_csv
 from landing.judge import AirframeLimits, TouchdownJudge, TouchdownReport
-from landing.state import STATE_COLUMNS, AircraftState, LandingTarget
+from landing.state import STATE_COLUMNS, LandingTarget
 
 #: What a law may raise that ends the run as a crash with the reason (never a traceback, never NaN
 #: into the plant): its own LawFailure, and numerical errors of numpy/scipy under np.errstate(raise).
@@ -77,9 +78,11 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     n_max = int(math.floor(t_max_s / dt + 0.5))  # half-step guard against float drift
     judge = TouchdownJudge(target.downrange_ft, limits, bounce_window_s=bounce_window_s)
 
-    rows: list[tuple] = []
+    # the history: state and command rows flat in float arrays (STATE_COLUMNS, COMMAND_COLUMNS values a
+    # law step; each row converted to floats as it is added, not all at the end), the law's internals
+    rows, cmd_rows = array("d"), array("d")
     internals_rows: list[dict] = []
-    cmd_rows: list[tuple] = []
+    cmd_row = _NO_COMMAND  # the last command row (held values)
     events: list[tuple[float, str]] = []
     n_events_seen = 0
 
@@ -94,21 +97,28 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     timed_out = False
     step = 0
     touched = False  # judge.touched_down, kept in a local (it changes only in observe_contact)
-    advance, read_state, update, internals_of = plant.advance, plant.state, law.update, law.internals
+    # the per-step calls bound once (this loop is the hot path)
+    advance, read_state, command_plant = plant.advance, plant.state, plant.command
+    update, internals_of, observe_flight = law.update, law.internals, judge.observe_flight
+    add_row, add_internals, add_cmd_row = rows.extend, internals_rows.append, cmd_rows.extend
     while True:
         if not touched and step % law_every == 0:
-            if judge.observe_flight(state):
+            row = _state_row(state)
+            # the history row holds every field, so its sum tells the judge whether the state is finite
+            # (AircraftState.is_finite, without fetching the fields again)
+            if observe_flight(state, finite=math.isfinite(sum(row))):
                 break
             try:
                 command = update(state.time_s, state)
             except _LAW_ERRORS as err:
                 judge.fail(f"law failure: {type(err).__name__}: {err}", state)
                 break
-            plant.command(command)
+            command_plant(command)
             internals = internals_of()
-            rows.append(_state_row(state))
-            internals_rows.append(internals)
-            cmd_rows.append(_command_row(command, cmd_rows))
+            add_row(row)
+            add_internals(internals)
+            cmd_row = _command_row(command, cmd_row)
+            add_cmd_row(cmd_row)
             if sinks:
                 _call(sinks, "on_step", state, command, internals)
         if step >= n_max:
@@ -116,7 +126,12 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             break
         # in flight, run to the next law step in one call (the plant stops early at a contact);
         # after the first contact, one step at a time to watch for a bounce
-        n = 1 if touched else min(law_every - step % law_every, n_max - step)
+        if touched:
+            n = 1
+        else:  # min(law_every - step % law_every, n_max - step), written out
+            n = law_every - step % law_every
+            if n_max - step < n:
+                n = n_max - step
         try:
             step += advance(n)
         except (RuntimeError, ArithmeticError) as err:
@@ -133,9 +148,9 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             if not touched and judge.touched_down:
                 touched = True
                 # record the contact state itself as the last row of the flight history
-                rows.append(_state_row(state))
-                internals_rows.append(internals_of())
-                cmd_rows.append(_command_row(command, cmd_rows))
+                add_row(_state_row(state))
+                add_internals(internals_of())
+                add_cmd_row(_command_row(command, cmd_row))
             if done:
                 break
 
@@ -157,12 +172,12 @@ def _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law
 _NO_COMMAND = (math.nan,) * len(COMMAND_COLUMNS)
 
 
-def _command_row(command: Command, previous: list[tuple]) -> tuple:
-    """Held command values (the last set value when a field is None), in COMMAND_COLUMNS order."""
-    e0, t0, f0, d0 = previous[-1] if previous else _NO_COMMAND
+def _command_row(command: Command, previous: tuple) -> tuple:
+    """Held command values (the ``previous`` row's value when a field is None), in COMMAND_COLUMNS order
+    (as given: the history's float array converts them)."""
+    e0, t0, f0, d0 = previous
     e, t, f, d = command.elevator_deg, command.throttle_norm, command.thrust_lbf, command.flaps_deg
-    return (e0 if e is None else float(e), t0 if t is None else float(t),
-            f0 if f is None else float(f), d0 if d is None else float(d))
+    return (e0 if e is None else e, t0 if t is None else t, f0 if f is None else f, d0 if d is None else d)
 
 
 def _touchdown_events(report: TouchdownReport) -> list[tuple[float, str]]:
@@ -173,24 +188,20 @@ def _touchdown_events(report: TouchdownReport) -> list[tuple[float, str]]:
 
 
 def _history(rows, internals_rows, cmd_rows) -> dict[str, np.ndarray]:
+    """The flight history's columns from :func:`fly`'s flat state and command rows and its internals rows
+    (each state and command column a view of one 2-D array of its rows, each law column an array)."""
     hist: dict[str, np.ndarray] = {}
     if rows:
-        arr = np.array(rows, dtype=float)
+        arr = np.frombuffer(rows, dtype=float).reshape(-1, len(STATE_COLUMNS))
         for j, name in enumerate(STATE_COLUMNS):
             hist[name] = arr[:, j]
-        carr = np.array(cmd_rows, dtype=float)
+        carr = np.frombuffer(cmd_rows, dtype=float).reshape(-1, len(COMMAND_COLUMNS))
         for j, name in enumerate(COMMAND_COLUMNS):
             hist[name] = carr[:, j]
-        keys = sorted({k for d in internals_rows for k in d})
-        if keys and all(len(d) == len(keys) for d in internals_rows):
-            # every row has every key (the usual case): one pass over the rows for all keys
-            get = itemgetter(*keys) if len(keys) > 1 else (lambda d, k=keys[0]: (d[k],))
-            larr = np.array([get(d) for d in internals_rows], dtype=float)
-            for j, k in enumerate(keys):
-                hist[f"law_{k}"] = np.ascontiguousarray(larr[:, j])
-        else:
-            for k in keys:
-                hist[f"law_{k}"] = np.array([d.get(k, math.nan) for d in internals_rows], dtype=float)
+        # a key missing from a row (a law that reports it only in some phases) is NaN there
+        for k in sorted(set().union(*internals_rows)):
+            hist[f"law_{k}"] = np.fromiter(map(methodcaller("get", k, math.nan), internals_rows), dtype=float,
+                                           count=len(internals_rows))
     else:
         for name in STATE_COLUMNS + COMMAND_COLUMNS:
             hist[name] = np.empty(0)

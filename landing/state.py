@@ -95,22 +95,21 @@ class _StateBuilder:
     __slots__ = STATE_COLUMNS
 
 
-# The twin's __init__, one positional parameter per field, generated from STATE_COLUMNS the way
-# dataclasses generates AircraftState's own (so it cannot fall out of step with the fields).
-_init_source = ("def __init__(self, " + ", ".join(STATE_COLUMNS) + "):\n"
-                + "".join(f"    self.{name} = {name}\n" for name in STATE_COLUMNS))
-_init_namespace: dict = {}
-exec(_init_source, {}, _init_namespace)  # source built from the dataclass's own field names only
-_StateBuilder.__init__ = _init_namespace["__init__"]
-
-
-def make_state(*values) -> AircraftState:
-    """``AircraftState(*values)`` (positional, in STATE_COLUMNS order) at a fraction of the cost:
+# make_state, one positional parameter per field, generated from STATE_COLUMNS the way dataclasses
+# generates AircraftState's own __init__ (so it cannot fall out of step with the fields): it makes the
+# twin, stores every slot and gives the object its class, in one call.
+_make_source = ("def make_state(" + ", ".join(STATE_COLUMNS) + "):\n"
+                + "    state = _new(_StateBuilder)\n"
+                + "".join(f"    state.{name} = {name}\n" for name in STATE_COLUMNS)
+                + "    state.__class__ = AircraftState\n"
+                + "    return state\n")
+_make_namespace: dict = {"__name__": __name__, "_new": object.__new__, "_StateBuilder": _StateBuilder,
+                         "AircraftState": AircraftState}
+exec(_make_source, _make_namespace)  # source built from the dataclass's own field names only
+make_state = _make_namespace["make_state"]
+make_state.__doc__ = """``AircraftState(*values)`` (positional, in STATE_COLUMNS order) at a fraction of the cost:
     the same frozen object (equal, same hash, same repr), built as its mutable twin and then given its
     class. For the plants' hot path; anywhere else call ``AircraftState(...)``."""
-    state = _StateBuilder(*values)
-    state.__class__ = AircraftState
-    return state
 
 
 @dataclass(frozen=True, slots=True)

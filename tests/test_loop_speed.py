@@ -1,12 +1,16 @@
 """Issue 9 item 3: the fast paths of the loop do exactly what the plain code does, bit for bit.
 
-- ``JSBSimPlant.advance(n)`` (steps in blocks, one height read per block high up) against ``step()``
-  called step by step with the full contact check after every step, on real JSBSim c182 and c172p
-  flights that saturate the elevator, track a thrust request (the throttle PI every step), pass an
-  impairment onset and end on the ground;
+- ``JSBSimPlant.advance(n)`` (steps in blocks, no height read high up, the lateral hold at a law step
+  on ``state()``'s reads, only the throttle written on the thrust PI's own steps) against ``step()``
+  called step by step with every property read anew and the full contact check after every step, on
+  real JSBSim c182 and c172p flights that saturate the elevator, track a thrust request (the throttle
+  PI every step), pass an impairment onset and end on the ground;
 - ``make_state`` against the dataclass constructor;
 - ``LateralHold.command`` (clamps written out as conditionals) against the same law written with
-  ``min``/``max``, including NaN inputs, where the two spellings would part if they were not the same.
+  ``min``/``max``, including NaN inputs, where the two spellings would part if they were not the same;
+  likewise the plant's command clamps;
+- the loop's finiteness check (the sum of the history row) against ``AircraftState.is_finite``, and its
+  history (rows gathered flat in float arrays) against ``np.array`` of the rows.
 """
 
 from __future__ import annotations
@@ -15,7 +19,9 @@ import dataclasses
 import math
 import pickle
 import struct
+from array import array
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -25,6 +31,7 @@ from aircraft.jsbsim_plant import JSBSimPlant
 from aircraft.lateral import LateralGains, LateralHold
 from aircraft.units import DEG_TO_RAD, G0_FPS2
 from guidance.base import Command
+from landing import loop
 from landing.state import STATE_COLUMNS, AircraftState, make_state
 
 
@@ -45,7 +52,9 @@ def _script(j: int) -> Command | None:
 
 
 def _reference_advance(plant: JSBSimPlant, n: int) -> int:
-    """What advance(n) must do: step() n times, stop after the first step ending in ground contact."""
+    """What advance(n) must do: step() n times, stop after the first step ending in ground contact, every
+    property read anew (state()'s reads at this step forgotten)."""
+    plant._reads_step = -1
     for i in range(n):
         plant.step()
         if any(plant.contacts()):
@@ -138,3 +147,57 @@ def test_lateral_hold_is_the_min_max_law(y, track, phi, p, r, beta, vg, integral
     want, want_integral = _lateral_reference(integral, hold.gains, 0.05, y, track, phi, p, r, beta, vg, on_ground)
     pack = lambda xs: struct.pack("<3d", *xs)  # noqa: E731 - exact bits, NaN included
     assert pack((*got, hold._integral)) == pack((*want, want_integral))
+
+
+@pytest.mark.parametrize("cmd", [
+    Command(elevator_deg=-3.0, throttle_norm=-0.5, flaps_deg=-5.0), Command(throttle_norm=1.5, flaps_deg=45.0),
+    Command(throttle_norm=0.25, flaps_deg=10), Command(thrust_lbf=-20.0), Command(thrust_lbf=150.0),
+    Command(throttle_norm=-0.0, thrust_lbf=None, flaps_deg=-0.0)])
+def test_plant_command_clamps_are_min_max(cmd):
+    plant = JSBSimPlant("c182", altitude_agl_ft=1500.0)
+    plant.command(cmd)
+    c = plant._controls
+    got = (c.throttle_norm, c.thrust_lbf_request, c.flaps_deg)
+    # held before the command: the trim's throttle, no thrust request, flaps up
+    want = (min(max(cmd.throttle_norm, 0.0), 1.0) if cmd.throttle_norm is not None else plant.trim["throttle_norm"],
+            max(cmd.thrust_lbf, 0.0) if cmd.thrust_lbf is not None else None,
+            min(max(cmd.flaps_deg, 0.0), 30.0) if cmd.flaps_deg is not None else 0.0)
+    assert repr(got) == repr(want)  # repr: -0.0 and an int stay what min/max give
+    plant.close()
+
+
+_field = st.sampled_from(STATE_COLUMNS[:27])  # the float fields (the last three are the contact flags)
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.dictionaries(_field, st.floats(allow_nan=True, allow_infinity=True), max_size=4),
+       flags=st.tuples(st.booleans(), st.booleans(), st.booleans()))
+def test_row_sum_is_is_finite(values, flags):
+    base = [0.5] * 27 + list(flags)
+    for k, v in values.items():
+        base[STATE_COLUMNS.index(k)] = v
+    state = make_state(*base)
+    assert math.isfinite(sum(loop._state_row(state))) is state.is_finite()
+
+
+def test_history_is_np_array_of_the_rows():
+    rows = [tuple(float(j) + 0.25 * i for j in range(len(STATE_COLUMNS) - 3)) + (True, False, i % 2 == 0)
+            for i in range(5)]
+    rows[2] = (math.nan, -0.0, math.inf) + rows[2][3:]
+    cmd_rows = [(1.0, math.nan, 3, 4.5)] * 5  # an int as a law may give it
+    internals = [{"a": 1.0, "b": 2}, {"a": 3.0}, {"b": 4.0}, {}, {"a": 5.0, "b": 6.0}]
+    flat_rows, flat_cmds = array("d"), array("d")
+    for r, c in zip(rows, cmd_rows):
+        flat_rows.extend(r)
+        flat_cmds.extend(c)
+    hist = loop._history(flat_rows, internals, flat_cmds)
+    want = np.array(rows, dtype=float)
+    want_cmd = np.array(cmd_rows, dtype=float)
+    for j, name in enumerate(STATE_COLUMNS):
+        assert hist[name].tobytes() == want[:, j].tobytes()
+    for j, name in enumerate(loop.COMMAND_COLUMNS):
+        assert hist[name].tobytes() == want_cmd[:, j].tobytes()
+    nan = math.nan
+    assert hist["law_a"].tobytes() == np.array([1.0, 3.0, nan, nan, 5.0]).tobytes()
+    assert hist["law_b"].tobytes() == np.array([2.0, nan, 4.0, nan, 6.0]).tobytes()
+    assert sorted(hist) == sorted(STATE_COLUMNS + loop.COMMAND_COLUMNS + ("law_a", "law_b"))

@@ -285,6 +285,32 @@ def test_kernel_linear_algebra_against_numpy():
     np.testing.assert_allclose(sv, np.linalg.svd(X, compute_uv=False), rtol=1e-13)
 
 
+@needs_numba
+def test_kernel_symmetric_lyapunov_solves_against_scipy():
+    """The 15-unknown Lyapunov solves (both operators from one LU) against scipy's Bartels–Stewart, and
+    the reduced operator against the Kronecker sum it stands for."""
+    from guidance import _sdre_kernel as k
+
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        F = rng.standard_normal((5, 5)) + 3.0 * np.eye(5)  # λ_i + λ_j away from 0
+        Y = rng.standard_normal((5, 5))
+        C = Y + Y.T
+        LU, piv, ok, idx = k.lyap_sym_factor(F, True)
+        assert ok
+        X = k.lyap_sym_solve(LU, piv, idx, C)  # Fᵀ X + X F = C
+        X_ref = sla.solve_continuous_lyapunov(F.T, C)
+        np.testing.assert_array_equal(X, X.T)
+        np.testing.assert_allclose(X, X_ref, rtol=0, atol=1e-12 * np.abs(X_ref).max())
+        X2 = k.lyap_sym_solve_other(LU, piv, idx, C)  # F X + X Fᵀ = C from the same factors
+        X2_ref = sla.solve_continuous_lyapunov(F, C)
+        np.testing.assert_allclose(X2, X2_ref, rtol=0, atol=1e-12 * np.abs(X2_ref).max())
+        # the reduced operator is the Kronecker sum on symmetric matrices: L(Fᵀ) vec(X) = vec(C)
+        np.testing.assert_allclose(k.kron_sum(F.T) @ X.ravel(), C.ravel(), rtol=0, atol=1e-11 * np.abs(C).max())
+    F = np.diag([1.0, -1.0, 2.0, 3.0, 4.0])  # λ_1 + λ_2 = 0: singular, reported
+    assert not k.lyap_sym_factor(F, True)[2]
+
+
 def test_without_numba_the_numpy_path_serves_and_says_so():
     """Block the numba import in a fresh interpreter: sdre_fast still imports, reports KERNEL 'numpy'
     with the reason, refuses kernel='numba', and its steps equal the reference and count as numpy_path."""
@@ -318,3 +344,28 @@ def test_without_numba_the_numpy_path_serves_and_says_so():
     root = Path(__file__).resolve().parents[1]
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
+
+
+def test_numba_cache_of_a_kernel_is_dropped_when_a_source_it_inlines_changes(tmp_path):
+    """guidance._numba_cache: numba keys a cached function on its own file only; a dependency's edit
+    must drop the dependent's cache entries (and only when it changed)."""
+    from guidance import _numba_cache
+
+    mod, dep = tmp_path / "kern.py", tmp_path / "dep.py"
+    mod.write_text("x = 1\n")
+    dep.write_text("y = 1\n")
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    entries = [cache / "kern.update-10.py311.nbi", cache / "kern.update-10.py311.1.nbc"]
+    other = cache / "other.f-1.py311.nbi"
+    for p in (*entries, other):
+        p.write_text("cached")
+    assert _numba_cache.drop_stale(str(mod), str(dep))  # no stamp yet: dropped, stamp written
+    assert not any(p.exists() for p in entries) and other.exists()
+    for p in entries:
+        p.write_text("cached")
+    assert not _numba_cache.drop_stale(str(mod), str(dep))  # unchanged dependency: kept
+    assert all(p.exists() for p in entries)
+    dep.write_text("y = 2\n")
+    assert _numba_cache.drop_stale(str(mod), str(dep))  # edited: dropped again
+    assert not any(p.exists() for p in entries) and other.exists()

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from guidance import _path_kernel
 from guidance.sdre_law import SDREPathLaw
 from landing.sdre_setup import sdre_config
 from landing.state import AircraftState, LandingTarget
@@ -233,3 +234,176 @@ print(float(np.max(np.abs(de - ref) / np.maximum(1.0, np.abs(ref)))))
     out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert float(out.stdout.split()[-1]) <= 1e-9  # the brief's bound, as for the compiled path
+
+
+# ---------------------------------------------------------------- the whole update in one compiled call (guidance._path_kernel)
+needs_compiled = pytest.mark.skipif(not _path_kernel.COMPILED, reason="numba not importable: the law runs its Python update")
+
+
+@needs_compiled
+def test_compiled_brentq_is_scipys():
+    """The kernel's Brent root finder returns scipy's root bit for bit, on the law's two functions and
+    elsewhere, and reports what scipy raises on (NaN, no sign change, too few iterations) as a status."""
+    from scipy.optimize import brentq
+
+    from guidance import _law_kernel as lk
+    from guidance import _path_kernel as pk
+    from landing.sdre_setup import polars
+
+    rtol = pk._RTOL
+    n = 0
+    for pol in polars("c182").values():  # the planning polar's speed at γ_c (SDREPathLaw._speed_for)
+        pp = lk.polar_params(pol)
+        for h in (30.0, 2500.0):
+            r = float(pol.aircraft.density_slug_ft3(h))
+            for U_c in (160.0, 175.0, 190.0, 205.0):  # brackets on the front side (faster is steeper)
+                g_c = lk.polar_gamma(pp, r, U_c)
+                lo, hi = U_c - 8.0, U_c + 15.0
+                st, U = pk._brentq_polar((pp, r, g_c), lo, hi, 1e-3, rtol, 100)
+                assert st == 0 and U == brentq(lambda u: lk.polar_gamma(pp, r, u) - g_c, lo, hi, xtol=1e-3)
+                n += 1
+    m = _models()[0]
+    mp = lk.model_params(m)
+    w = np.zeros(13)
+    w[5:] = [-0.4, 1.1, 0.01, -0.02, 0.0, 0.03, -0.2, 0.0]  # learned weights: Ê_U, Ê_α, Ê_q at q = 0
+    for adapt in (True, False):  # the reference glide's α at U_r (SDREPathLaw._reference)
+        for U_r in (110.0, 140.0, 190.0):
+            r = float(m._rho(1200.0))
+            args = (mp, r, w, adapt, U_r)
+            st, a = pk._brentq_glide(args, -0.08, 0.3, 1e-8, rtol, 100)
+            assert st == 0 and a == brentq(lambda al: pk._glide_residual(al, args), -0.08, 0.3, xtol=1e-8)
+            n += 1
+    assert n == 38  # 4 flap polars × 2 heights × 4 speeds, 2 × 3 glides
+    from numba import njit
+
+    f = pk._brentq_for(njit(_cubic))
+    for c in (0.1, 0.5, 2.0, 7.5):
+        assert f((c,), -3.0, 4.0, 1e-12, rtol, 100) == (0, brentq(lambda x: _cubic(x, (c,)), -3.0, 4.0))
+    assert f((0.5,), 3.0, 4.0, 1e-12, rtol, 100)[0] == 2  # same sign at both ends: scipy raises ValueError
+    assert f((0.5,), -3.0, 4.0, 1e-12, rtol, 1)[0] == 3  # not converged: scipy raises RuntimeError
+    with pytest.raises(RuntimeError):
+        brentq(lambda x: _cubic(x, (0.5,)), -3.0, 4.0, maxiter=1)
+    assert pk._brentq_for(njit(_nan_above_one))((), -3.0, 4.0, 1e-12, rtol, 100)[0] == 1  # NaN met: ValueError in scipy
+    with pytest.raises(ValueError, match="NaN"):
+        brentq(lambda x: _nan_above_one(x, ()), -3.0, 4.0)
+
+
+def _cubic(x, args):
+    return x ** 3 - args[0]
+
+
+def _nan_above_one(x, args):
+    return math.nan if x > 1.0 else x - 2.0
+
+
+@needs_compiled
+def test_compiled_observer_series_step_equals_the_exact_step():
+    """The kernel's observer step (the series of e^{C dt}, φ₁(C dt)) against the Padé-expm step on the law's
+    observer over a recorded flight; above its norm bound it declines (the Python update then steps)."""
+    from guidance import _law_kernel as lk
+    from guidance import _path_kernel as pk
+    from guidance.observer import Channel, ModifiedStateObserver
+    from guidance.sdre_law import _phi_aq_row, _phi_U_row
+
+    m = _models()[0]
+    mp = lk.model_params(m)
+    chans = [Channel(0, _phi_U_row, 1e-2, 1e-4, "U"), Channel(1, _phi_aq_row, 1e-2, 1e-4, "alpha"),
+             Channel(2, _phi_aq_row, 1e-2, 1e-4, "q")]
+    obs = ModifiedStateObserver(np.array([1e-1, 1.0, 1.0, 1e-1, 1e-1]), chans)
+    X = _flight_states(5)
+    obs.reset(X[0])
+    obs._augmented_template()
+    rows, _cols, gam, P_rows = obs._aug_vec
+    f, b = np.empty(5), np.empty(5)
+    z0 = obs.pack()
+    worst = 0.0
+    for x in X[1:]:
+        lk.f_B(mp, x, f, b)
+        fpb = f + b * (-0.03)
+        phi = np.array([1.0, x[1], 1.0, x[1], x[2], 1.0, x[1], x[2]])
+        z_ref, z = np.empty(13), np.empty(13)
+        assert lk.observer_exact_step(obs._aug_T, rows, gam, P_rows, obs.K2, phi, x, fpb, z0, 0.1, z_ref)
+        assert pk.observer_series_step(obs._aug_T, rows, gam, P_rows, obs.K2, phi, x, fpb, z0, 0.1, z) == 0
+        worst = max(worst, float(np.max(np.abs(z - z_ref) / np.maximum(np.abs(z_ref), 1.0))))
+        z0 = z_ref
+    assert worst <= 1e-12, worst  # the bound the Padé step is held to against scipy's expm (above)
+    # a hold long enough that ‖C dt‖₁ exceeds the bound: declined, nothing written
+    z = np.full(13, 7.0)
+    assert pk.observer_series_step(obs._aug_T, rows, gam, P_rows, obs.K2, phi, x, fpb, z0, 5.0, z) == 1
+    assert np.all(z == 7.0)
+
+
+@needs_compiled
+def test_compiled_sdc_A_equals_paperisdc():
+    from guidance import _law_kernel as lk
+    from guidance import _path_kernel as pk
+
+    for m in _models():
+        p = lk.model_params(m)
+        A = np.empty((5, 5))
+        for x in _flight_states():
+            assert pk.sdc_A(p, x, A)
+            np.testing.assert_allclose(A, m.A(x), rtol=1e-15, atol=1e-300)  # the same terms: math vs numpy libm
+        assert not pk.sdc_A(p, np.array([0.5, 0.1, 0.0, 100.0, 0.0]), A)
+
+
+def _two_laws(**kw):
+    """The registered law's configuration twice: compiled update and Python update."""
+    cfg = sdre_config("c182", adaptation=True, rate_hz=10.0, **kw)
+    return SDREPathLaw(cfg), SDREPathLaw(cfg, compiled=False)
+
+
+@needs_compiled
+@pytest.mark.parametrize("name", FLIGHTS)
+def test_compiled_update_equals_the_python_update(name):
+    """Step by step over a recorded flight (glide, flap, final, flare): the compiled update and the Python
+    update give the same commands, internals and statistics; only the first update and the flare's
+    first (the Riccati cold starts) run in Python."""
+    d = np.load(DATA / name)
+    names = [str(s) for s in d["fields"]]
+    states = [_state(names, r) for r in d["states"]]
+    fast, ref = _two_laws()
+    target = LandingTarget(float(d["target"][0]), float(d["target"][1]))
+    fast.reset(states[0], target)
+    ref.reset(states[0], target)
+    worst_u = worst_int = 0.0
+    for s in states[1:]:
+        cf, cr = fast.update(s.time_s, s), ref.update(s.time_s, s)
+        assert cf.flaps_deg == cr.flaps_deg
+        worst_u = max(worst_u, abs(cf.elevator_deg - cr.elevator_deg))
+        i_f, i_r = fast.internals(), ref.internals()
+        assert i_f.keys() == i_r.keys()
+        for k in i_r:
+            worst_int = max(worst_int, abs(i_f[k] - i_r[k]) / max(1.0, abs(i_r[k])))
+    # the same law: 1e-9 rad (the replay bound); measured ~1e-12 (other summation orders, the series step)
+    assert math.radians(worst_u) <= 1e-9, worst_u
+    assert worst_int <= 1e-9, worst_int
+    sf, sr = fast.stats(), ref.stats()
+    flared = any(s.wheel_height_ft <= 35.0 for s in states)
+    assert sf["python_updates"] == (2.0 if flared else 1.0)
+    assert sr["python_updates"] == len(states) - 1
+    for k in ("updates", "elevator_saturated", "learned_trim_fallbacks", "riccati_solves", "riccati_fast_calls",
+              "riccati_fast_compiled", "riccati_fallbacks", "riccati_fast_reference_fallbacks"):
+        assert sf[k] == sr[k], k
+    assert abs(sf["riccati_fast_newton_iterations"] - sr["riccati_fast_newton_iterations"]) <= 0.01 * sr["updates"]
+
+
+@needs_compiled
+def test_compiled_update_hands_a_failing_riccati_step_to_python():
+    """A fast Riccati step that falls back (here: Newton limited to no iterations) is left to the Python
+    update, which falls back to scipy as it always has: the same commands and fall-back counts."""
+    d = np.load(DATA / FLIGHTS[1])
+    names = [str(s) for s in d["fields"]]
+    states = [_state(names, r) for r in d["states"][:120]]
+    fast, ref = _two_laws()
+    for law in (fast, ref):
+        law._sdre._solver.max_newton = 0  # most steps now need the reference
+        law.reset(states[0], LandingTarget(float(d["target"][0]), float(d["target"][1])))
+    de_f = [fast.update(s.time_s, s).elevator_deg for s in states[1:]]
+    de_r = [ref.update(s.time_s, s).elevator_deg for s in states[1:]]
+    np.testing.assert_allclose(np.radians(de_f), np.radians(de_r), rtol=0, atol=1e-9)
+    sf, sr = fast.stats(), ref.stats()
+    assert sr["riccati_fast_reference_fallbacks"] > 10
+    assert sf["riccati_fast_reference_fallbacks"] == sr["riccati_fast_reference_fallbacks"]
+    assert sf["python_updates"] >= sr["riccati_fast_reference_fallbacks"]
+    assert sf["updates"] == sr["updates"] == len(states) - 1
