@@ -241,12 +241,11 @@ def polar_gamma_mean(pp, r, U_lo, U_hi, num):
 
 
 @_jit
-def observer_exact_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
-    """Fill z with the observer's exact step (guidance.observer.ModifiedStateObserver.step_exact, scalar Γ).
+def observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt):
+    """``Aug dt`` of the observer's exact step (guidance.observer.ModifiedStateObserver._augmented, scalar Γ).
 
     T: the (N+1)² template of ``_augmented`` (−K2, −σI); the per-call entries as there — c = f + Bu + K2 x
-    (eq. 4), Ê's row entries φ (eq. 5), −Γφ P_row and Γφ P_row x (eq. 9) — then z = [e^{Aug dt} (z0, 1)]_{:N}.
-    False if z is not finite.
+    (eq. 4), Ê's row entries φ (eq. 5), −Γφ P_row and Γφ P_row x (eq. 9); rows may be ints or floats.
     """
     n = x.shape[0]
     N = T.shape[0] - 1
@@ -257,7 +256,7 @@ def observer_exact_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
             acc += K2[i, j] * x[j]
         A[i, N] = f_plus_Bu[i] + acc
     for r in range(N - n):
-        A[rows[r], n + r] = phi[r]
+        A[int(rows[r]), n + r] = phi[r]
         G = gam[r] * phi[r]
         acc = 0.0
         for j in range(n):
@@ -267,6 +266,15 @@ def observer_exact_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
     for i in range(N + 1):
         for j in range(N + 1):
             A[i, j] *= dt
+    return A
+
+
+@_jit
+def observer_exact_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
+    """Fill z with the observer's exact step (guidance.observer.ModifiedStateObserver.step_exact, scalar Γ):
+    z = [e^{Aug dt} (z0, 1)]_{:N} (:func:`observer_augmented`). False if z is not finite."""
+    N = T.shape[0] - 1
+    A = observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt)
     E = _expm(A)
     ok = True
     for i in range(N):

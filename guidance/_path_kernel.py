@@ -72,7 +72,6 @@ LS_SIZE = LS_X_LAST + 5
 # out layout: SDREPathLaw.internals() in its key order (guidance.sdre_law._INTERNALS), then the command
 (OUT_TAU, OUT_GAMMA_C_DEG, OUT_U_REF, OUT_THETA_REF_DEG, OUT_DE_REF_DEG, OUT_U_AD_DEG, OUT_SINK_C, OUT_E,
  OUT_ALPHA_REF_DEG, OUT_E_U, OUT_E_ALPHA, OUT_E_Q, OUT_PHASE, OUT_ELEVATOR_DEG, OUT_SIZE) = range(15)
-N_INTERNALS = OUT_ELEVATOR_DEG
 # counts layout (the law's, accumulated over a flight): its own, then each solver's compiled steps
 (N_UPDATES, N_SATURATED, N_TRIM_FALLBACKS, N_MAIN_STEPS, N_MAIN_NEWTON, N_FLARE_STEPS, N_FLARE_NEWTON,
  N_SIZE) = range(8)
@@ -100,9 +99,6 @@ S_ZOBS = S_LS + LS_SIZE
 S_COUNTS = S_ZOBS + N_Z
 S_SIZE = S_COUNTS + N_SIZE
 
-_KT_TO_FPS = KT_TO_FPS
-_DEG_TO_RAD = DEG_TO_RAD
-_RAD_TO_DEG = RAD_TO_DEG
 _RTOL = 4.0 * 2.220446049250313e-16  # scipy.optimize's default and smallest rtol, 4 eps
 
 
@@ -217,34 +213,16 @@ def observer_series_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z)
     OBSERVER_SERIES_NORM_MAX that is ≈ 15 matrix-vector products instead of a 14×14 Padé expm.
     Returns 0 (done), 1 (‖C dt‖₁ too large: not attempted) or 2 (not finite).
     """
-    n = x.shape[0]
     N = T.shape[0] - 1
-    C = np.empty((N, N))
-    c = np.empty(N)
-    for i in range(N):
-        for j in range(N):
-            C[i, j] = T[i, j]
-    for i in range(n):
-        acc = 0.0
-        for j in range(n):
-            acc += K2[i, j] * x[j]
-        c[i] = f_plus_Bu[i] + acc
-    for r in range(N - n):
-        C[int(rows[r]), n + r] = phi[r]
-        G = gam[r] * phi[r]
-        acc = 0.0
-        for j in range(n):
-            C[n + r, j] = -(G * P_rows[r, j])
-            acc += P_rows[r, j] * x[j]
-        c[n + r] = G * acc
+    A = _lk.observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt)
+    C = A[:N, :N]
+    c = A[:N, N].copy()
     norm = 0.0
     for j in range(N):
         col = 0.0
         for i in range(N):
-            C[i, j] *= dt
             col += abs(C[i, j])
         norm = max(norm, col)
-        c[j] *= dt
     if not norm <= OBSERVER_SERIES_NORM_MAX:
         return 1
     y = z0.copy()  # Σ C^k z0 / k!
@@ -405,7 +383,7 @@ def update(inp, kc, st, w_main, w_flare, out):
             v_hi = max(v_lo, min(v_hi, cst[C_V_FE] - 5.0))
         rho = _lk.rho(mp, x[3])
         sqrt_sigma = math.sqrt(rho / mp[_lk._RHO0])
-        U_lo, U_hi = v_lo * _KT_TO_FPS / sqrt_sigma, v_hi * _KT_TO_FPS / sqrt_sigma
+        U_lo, U_hi = v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma
         # the speed in [U_lo, U_hi] at which the planning polar glides at γ_c (SDREPathLaw._speed_for)
         rho_p = cst[C_POLAR_RHO0] * math.exp(-x[3] / cst[C_POLAR_H])
         g_lo = _lk.polar_gamma(pp, rho_p, U_lo) - gamma_c
@@ -450,15 +428,15 @@ def update(inp, kc, st, w_main, w_flare, out):
         z_U, z_a, z_de, z_g = ls[LS_Z], ls[LS_Z + 1], ls[LS_Z + 2], ls[LS_Z + 3]
         sink_c = max(cst[C_SINK_TD], hw / tau_flare)
         err = inp[IN_SINK] - sink_c
-        sink_i += cst[C_KI_SINK] * err * dt * _DEG_TO_RAD if dt > 0 else 0.0
+        sink_i += cst[C_KI_SINK] * err * dt * DEG_TO_RAD if dt > 0 else 0.0
         if cst[C_FF] != 0.0:  # θ = γ + α at the filtered α
             k_f = min(dt / cst[C_ALPHA_FILTER_S], 1.0) if dt > 0 else 0.0
             alpha_f += k_f * (x[1] - alpha_f)
             theta_ff = alpha_f - math.asin(min(sink_c / max(x[0], 1.0), 0.5))
         else:
             theta_ff = theta0
-        theta_c = theta_ff + cst[C_K_SINK] * err * _DEG_TO_RAD + sink_i
-        theta_max = cst[C_PITCH_MAX_DEG] * _DEG_TO_RAD
+        theta_c = theta_ff + cst[C_K_SINK] * err * DEG_TO_RAD + sink_i
+        theta_max = cst[C_PITCH_MAX_DEG] * DEG_TO_RAD
         if theta_c > theta_max:
             sink_i -= theta_c - theta_max
             theta_c = theta_max
@@ -503,7 +481,7 @@ def update(inp, kc, st, w_main, w_flare, out):
     if not math.isfinite(u_fb + u_ad + de_r):
         return NEEDS_PYTHON
     u = de_r + u_fb + u_ad
-    lo_e, hi_e = cst[C_ELEV_MIN_DEG] * _DEG_TO_RAD, cst[C_ELEV_MAX_DEG] * _DEG_TO_RAD
+    lo_e, hi_e = cst[C_ELEV_MIN_DEG] * DEG_TO_RAD, cst[C_ELEV_MAX_DEG] * DEG_TO_RAD
     saturated = not lo_e <= u <= hi_e
     u = min(max(u, lo_e), hi_e)
     # commit: the law's state, the observer, the solver's warm start (P_ss → previous), the counts
@@ -531,17 +509,17 @@ def update(inp, kc, st, w_main, w_flare, out):
     counts[k + 1] += iters
     # what the update reports (SDREPathLaw.internals(), the Python update's conversions) and the command
     out[OUT_TAU] = tau
-    out[OUT_GAMMA_C_DEG] = 0.0 if math.isnan(gamma_c) else gamma_c * _RAD_TO_DEG
+    out[OUT_GAMMA_C_DEG] = 0.0 if math.isnan(gamma_c) else gamma_c * RAD_TO_DEG
     out[OUT_U_REF] = x_r[0]
-    out[OUT_THETA_REF_DEG] = x_r[4] * _RAD_TO_DEG
-    out[OUT_DE_REF_DEG] = de_r * _RAD_TO_DEG
-    out[OUT_U_AD_DEG] = u_ad * _RAD_TO_DEG
+    out[OUT_THETA_REF_DEG] = x_r[4] * RAD_TO_DEG
+    out[OUT_DE_REF_DEG] = de_r * RAD_TO_DEG
+    out[OUT_U_AD_DEG] = u_ad * RAD_TO_DEG
     out[OUT_SINK_C] = 0.0 if math.isnan(sink_c) else sink_c
     out[OUT_E] = E
-    out[OUT_ALPHA_REF_DEG] = x_r[1] * _RAD_TO_DEG
+    out[OUT_ALPHA_REF_DEG] = x_r[1] * RAD_TO_DEG
     out[OUT_E_U], out[OUT_E_ALPHA], out[OUT_E_Q] = E0, E1, E2
     out[OUT_PHASE] = 2.0 if flaring else (1.0 if final else 0.0)
-    out[OUT_ELEVATOR_DEG] = u * _RAD_TO_DEG
+    out[OUT_ELEVATOR_DEG] = u * RAD_TO_DEG
     return OK
 
 

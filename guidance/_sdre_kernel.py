@@ -81,16 +81,25 @@ _B13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1
 
 # ------------------------------------------------------------------------------ small dense helpers
 @_helper
-def _mm(A, B):
-    """A @ B for small matrices (loops; no BLAS call, no thread hand-off; the inner loop vectorizes)."""
+def _mm_to(A, B, C):
+    """C ← A @ B for small matrices (C distinct from A and B; loops: no BLAS call, no thread hand-off,
+    the inner loop vectorizes)."""
     n, k = A.shape
     m = B.shape[1]
-    C = np.zeros((n, m))
     for i in range(n):
+        for j in range(m):
+            C[i, j] = 0.0
         for p in range(k):
             a = A[i, p]
             for j in range(m):
                 C[i, j] += a * B[p, j]
+
+
+@_helper
+def _mm(A, B):
+    """A @ B (a new matrix; :func:`_mm_to`)."""
+    C = np.empty((A.shape[0], B.shape[1]))
+    _mm_to(A, B, C)
     return C
 
 
@@ -142,26 +151,30 @@ def _sym(A):
 
 
 @_helper
-def _lin(a, X, b, Y):
-    """a X + b Y (loops: no array-expression code to compile)."""
+def _lin_to(a, X, b, Y, Z):
+    """Z ← a X + b Y elementwise (Z may be X or Y; loops: no array-expression code to compile)."""
     n, m = X.shape
-    Z = np.empty((n, m))
     for i in range(n):
         for j in range(m):
             Z[i, j] = a * X[i, j] + b * Y[i, j]
+
+
+@_helper
+def _lin(a, X, b, Y):
+    """a X + b Y (a new matrix; :func:`_lin_to`)."""
+    Z = np.empty(X.shape)
+    _lin_to(a, X, b, Y, Z)
     return Z
 
 
 @_helper
-def _comb(A8, A6, A4, A2, c8, c6, c4, c2, c0):
-    """c8 A⁸ + c6 A⁶ + c4 A⁴ + c2 A² + c0 I (a Padé polynomial's even part)."""
+def _comb_to(A8, A6, A4, A2, c8, c6, c4, c2, c0, Z):
+    """Z ← c8 A⁸ + c6 A⁶ + c4 A⁴ + c2 A² + c0 I (a Padé polynomial's even part)."""
     n = A2.shape[0]
-    Z = np.empty((n, n))
     for i in range(n):
         for j in range(n):
             Z[i, j] = c8 * A8[i, j] + c6 * A6[i, j] + c4 * A4[i, j] + c2 * A2[i, j]
         Z[i, i] += c0
-    return Z
 
 
 @_helper
@@ -528,39 +541,6 @@ def _pade_choice(A, A2, A4, A6):
     return 13, s
 
 
-@_helper
-def _mm_to(A, B, C):
-    """C ← A @ B (C distinct from A and B; the same sums, in the same order, as :func:`_mm`)."""
-    n, k = A.shape
-    m = B.shape[1]
-    for i in range(n):
-        for j in range(m):
-            C[i, j] = 0.0
-        for p in range(k):
-            a = A[i, p]
-            for j in range(m):
-                C[i, j] += a * B[p, j]
-
-
-@_helper
-def _lin_to(a, X, b, Y, Z):
-    """Z ← a X + b Y elementwise (Z may be X or Y)."""
-    n, m = X.shape
-    for i in range(n):
-        for j in range(m):
-            Z[i, j] = a * X[i, j] + b * Y[i, j]
-
-
-@_helper
-def _comb_to(A8, A6, A4, A2, c8, c6, c4, c2, c0, Z):
-    """Z ← c8 A⁸ + c6 A⁶ + c4 A⁴ + c2 A² + c0 I (as :func:`_comb`)."""
-    n = A2.shape[0]
-    for i in range(n):
-        for j in range(n):
-            Z[i, j] = c8 * A8[i, j] + c6 * A6[i, j] + c4 * A4[i, j] + c2 * A2[i, j]
-        Z[i, i] += c0
-
-
 @njit(cache=True, error_model="numpy")
 def expm(A):
     """Matrix exponential e^A of a square float64 matrix: scaling and squaring, Padé [m/m].
@@ -655,11 +635,7 @@ def _inv_checked(M, cond_max):
     condition number is bounded by ‖M‖_F ‖M⁻¹‖_F, so only when that bound exceeds cond_max is cond₂
     itself computed (max |λ| / min |λ|, Jacobi). Returns (zeros, cond) when refused, (zeros, inf) when
     singular; the cond returned with an accepted inverse may be the bound."""
-    n = M.shape[0]
-    I = np.zeros((n, n))
-    for i in range(n):
-        I[i, i] = 1.0
-    Minv = _solve_mat(M, I)  # an exactly zero pivot gives non-finite entries
+    Minv = _solve_mat(M, np.eye(M.shape[0]))  # an exactly zero pivot gives non-finite entries
     if not _all_finite(Minv):
         return np.zeros_like(M), math.inf
     c = _fro(M) * _fro(Minv)
