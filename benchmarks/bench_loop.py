@@ -15,6 +15,11 @@ interleaved, so a load change on the shared machine hits both alike.
   and JSBSim's state is NaN for most of its steps).
 - loop share: (closed loop − bare − the law's own ``update``) / bare, i.e. everything the loop adds
   per step besides the law, in bare steps. This is the loop's part of (a) when the law is ``sdre``.
+- floor of (a): the bare replay plus only what a law cannot do without, at the law's steps of the
+  recorded flight: the state read (``state()``), then also the law's ``update`` on it (nothing of the
+  loop's own work: no lateral hold, judge, history, control resolution). The replayed flight is the
+  recorded one, so the law sees the same states and gives the same commands (checked). Whatever the
+  loop around it costs comes on top, so a law whose floor is above 1.5 cannot meet (a) in this loop.
 - (d) per-call costs in flight (a fresh trimmed plant, high above the ground): ``run()``,
   ``advance(12)`` per step, ``state()``, the lateral hold, ``contacts()``, the judge's check, each in
   µs and in bare steps.
@@ -48,15 +53,21 @@ from landing.state import LandingTarget  # noqa: E402
 class TimedLaw:
     """Wraps a law and adds up the process time spent in its ``update`` (the law's own cost)."""
 
-    def __init__(self, law):
+    def __init__(self, law, plant=None):
         self.law, self.cpu_s = law, 0.0
         self.name, self.rate_hz = law.name, law.rate_hz
+        self._plant = plant  # given: each update's plant step and elevator command are logged (untimed runs)
+        self.log: list[tuple[int, float | None]] = []
 
     def reset(self, state, target):
         self.cpu_s = 0.0
         self.law.reset(state, target)
 
     def update(self, t_s, state):
+        if self._plant is not None:
+            cmd = self.law.update(t_s, state)
+            self.log.append((self._plant._steps, cmd.elevator_deg))
+            return cmd
         t0 = time.process_time()
         try:
             return self.law.update(t_s, state)
@@ -92,7 +103,7 @@ def closed_loop_once(controller: str, *, record: bool = False):
     s = scenario(controller)
     plant = build_plant(s)
     writes = record_writes(plant) if record else None
-    law = TimedLaw(make_law(s, plant))
+    law = TimedLaw(make_law(s, plant), plant if record else None)
     with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
         t0 = time.process_time()
         res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
@@ -101,6 +112,8 @@ def closed_loop_once(controller: str, *, record: bool = False):
     steps = plant._steps
     probe = _probe(plant)
     plant.close()
+    if record:  # the law's steps and commands, for floor_once
+        writes = (writes, law.log)
     return cpu, steps, law.cpu_s, res.outcome, writes, probe
 
 
@@ -156,6 +169,60 @@ def bare_replay_once(controller: str, writes, steps: int):
     probe = _probe(plant)
     plant.close()
     return cpu, probe
+
+
+def floor_once(controller: str, writes, steps: int, law_log, with_law: bool):
+    """CPU s of the bare replay of the recorded flight plus, before the writes of each step at which the
+    recorded flight's law ran (``law_log``: (step, elevator command)), ``state()`` and, ``with_law``, the
+    law's ``update`` on that state; and whether the law gave the recorded commands (None without the law).
+
+    The floor of (a): what the law and its one state read cost where the loop calls them, with none of
+    the loop's other work around them (the replay writes the controls the loop resolved)."""
+    s = scenario(controller)
+    plant = build_plant(s)
+    law = make_law(s, plant)
+    law.reset(plant.state(), LandingTarget(s.downrange_ft, s.field_elevation_ft))
+    at = dict(law_log)  # law step → its recorded elevator command
+    schedule = {}  # step → the writes before it (the nodes' bound setters), law steps included
+    nodes = {name: getattr(plant, name) for name in _WRITERS}
+    for step, name, v in writes:
+        schedule.setdefault(step, []).append((nodes[name], v))
+    for k in at:
+        schedule.setdefault(k, [])
+    marks = sorted(schedule) + [steps]
+    blocks = [(k, k in at, schedule[k], marks[i + 1] - k) for i, k in enumerate(marks[:-1])]
+    run, read_state, update = plant._fdm.run, plant.state, law.update
+    commands = []
+    with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+        t0 = time.process_time()
+        for k, law_step, pending, n in blocks:
+            if law_step:
+                plant._steps = k
+                state = read_state()
+                if with_law:
+                    commands.append(update(state.time_s, state).elevator_deg)
+            for f, v in pending:
+                f(v)
+            for _ in range(n):
+                run()
+        cpu = time.process_time() - t0
+    plant._steps = steps
+    same = _probe(plant) == _probe_of_record(controller, writes, steps)
+    plant.close()
+    if not same:
+        raise RuntimeError("floor replay flew another flight")
+    return cpu, (commands == [e for _, e in sorted(at.items())]) if with_law else None
+
+
+_PROBES: dict = {}
+
+
+def _probe_of_record(controller, writes, steps):
+    """The end state of a plain replay of ``writes`` (cached per controller)."""
+    key = (controller, steps, len(writes))
+    if key not in _PROBES:
+        _PROBES[key] = bare_replay_once(controller, writes, steps)[1]
+    return _PROBES[key]
 
 
 def bare_held_once(steps: int, controller: str = "baseline") -> float:
@@ -233,9 +300,10 @@ def main(argv=None) -> int:
           f"load={os.getloadavg()[0]:.2f}")
     print(f"{'figure':58s} {'ratio':>8s}  detail")
     for controller in args.laws.split(","):
-        *_, writes, probe_rec = closed_loop_once(controller, record=True)
-        loop = bare = held = math.inf
+        *_, (writes, law_log), probe_rec = closed_loop_once(controller, record=True)
+        loop = bare = held = floor_state = floor_law = math.inf
         pairs = []  # (loop, bare, law) of each repetition: adjacent in time, so a load change hits both
+        floor_pairs = []  # (bare, + state(), + state() and the law) of each repetition
         for _ in range(reps):
             cpu, steps, law_s, outcome, _, probe = closed_loop_once(controller)
             if cpu < loop:
@@ -244,6 +312,10 @@ def main(argv=None) -> int:
             bare = min(bare, cpu_bare)
             pairs.append((cpu, cpu_bare, law_s))
             held = min(held, bare_held_once(steps, controller))
+            f_state, _ = floor_once(controller, writes, steps, law_log, False)
+            f_law, same_commands = floor_once(controller, writes, steps, law_log, True)
+            floor_state, floor_law = min(floor_state, f_state), min(floor_law, f_law)
+            floor_pairs.append((cpu_bare, f_state, f_law))
         same = "replay = same flight" if probe_bare == probe == probe_rec else "REPLAY DIFFERS"
         med = statistics.median(c / b for c, b, _ in pairs)
         med_share = statistics.median((c - b - w) / b for c, b, w in pairs)
@@ -254,6 +326,14 @@ def main(argv=None) -> int:
             f"min/min; median of pairs {med_share:.3f}; {(loop - bare - law) / steps * 1e6:.2f} us per step")
         row(f"({controller}) loop / bare held controls (bench_speed's ref)", loop / held,
             f"held {held:.3f} s ({held / steps * 1e6:.2f} us/step, mostly NaN steps)")
+        n_law = len(law_log)
+        row(f"floor ({controller}): bare replay + state() at the law steps / bare", floor_state / bare,
+            f"min/min; median of pairs {statistics.median(f / b for b, f, _ in floor_pairs):.3f}; "
+            f"{n_law} law steps; {(floor_state - bare) / n_law * 1e6:.1f} us per state()")
+        row(f"floor ({controller}): bare replay + state() + law.update() / bare", floor_law / bare,
+            f"min/min; median of pairs {statistics.median(f / b for b, _, f in floor_pairs):.3f}; "
+            f"{(floor_law - floor_state) / n_law * 1e6:.1f} us per update; "
+            f"{'the recorded commands' if same_commands else 'COMMANDS DIFFER'}")
     pc = per_call(reps)
     t_run = pc["run()"]
     for name, us in pc.items():

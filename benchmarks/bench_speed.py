@@ -15,6 +15,9 @@ minimum over ``--repeats`` repetitions, because the machine is shared and loaded
     update saves); the law on the scipy reference Riccati step (then always its Python update); and a
     benchmark-local wrapper that flies the baseline law and, at every update, also computes Paper I's
     SDRE control (eq. 32) on A(x), B(x) of the current state — the SDRE step's cost alone.
+    Floor of (a) (``bench_loop.floor_once``, the 'sdre' law's 5000 ft → 50 kft flight): the bare replay
+    plus, at the law's steps only, ``state()`` and the law's ``update`` — what the law costs with nothing
+    of the loop around it; (a) cannot be below it.
 (b) the same landing with the baseline law vs bare JSBSim.
 (c) the SDRE step ``control(A, B, x, τ)`` (Paper I eqs 27–32) on the states of the real landing
     of (b), in order, τ decreasing: scipy reference / fast, with the process's BLAS threads and
@@ -250,6 +253,21 @@ def main(argv=None) -> int:
             row(f"(a) {label}: {what} / bare JSBSim", cpu_a / bare_a,
                 f"{steps_a} steps; loop {cpu_a:.3f} s, bare {bare_a:.3f} s, law {law_a:.3f} s; "
                 f"{res_a.outcome} ({res_a.touchdown.reason[:60]}); {fb:.0f} fall-backs")
+
+    # the floor of (a): the registered law and its state read alone on the bare replay (bench_loop.floor_once)
+    if "sdre" in LAWS:
+        *_, (writes, law_log), _probe = bench_loop.closed_loop_once("sdre", record=True)
+        steps = bench_loop.closed_loop_once("sdre")[1]
+        bare_f = floor_s = floor_l = math.inf
+        for _ in range(reps):
+            bare_f = min(bare_f, bench_loop.bare_replay_once("sdre", writes, steps)[0])
+            floor_s = min(floor_s, bench_loop.floor_once("sdre", writes, steps, law_log, False)[0])
+            cpu, same = bench_loop.floor_once("sdre", writes, steps, law_log, True)
+            floor_l = min(floor_l, cpu)
+        row("(a) floor: bare replay + state() + the 'sdre' law's update / bare", floor_l / bare_f,
+            f"{steps} steps (-> 50 kft), {len(law_log)} law steps; state() {(floor_s - bare_f) / len(law_log) * 1e6:.1f} us, "
+            f"update {(floor_l - floor_s) / len(law_log) * 1e6:.1f} us each; "
+            f"{'the recorded commands' if same else 'COMMANDS DIFFER'}")
 
     # (c) SDRE step: reference / fast on the landing's states, per fast-step implementation (numba kernel,
     # numpy path); the kernel is loaded (or compiled, once per machine) before anything is timed

@@ -132,12 +132,16 @@ def dd_sdc(p, x, x_ref, scale, de, rel_step, A):
     A (x − x_ref) = F(x) − F(x_ref) telescopes; the central difference at p_j when |x_j − x_ref_j| <
     rel_step·scale_j. False if F is refused (U < U_MIN_FPS) at some point.
     """
+    return dd_sdc_in(p, x, x_ref, scale, de, rel_step, A, np.empty((5, 5)))
+
+
+@_jit
+def dd_sdc_in(p, x, x_ref, scale, de, rel_step, A, work):
+    """:func:`dd_sdc` with its vectors in ``work`` (5×5 scratch): no allocation."""
     n = 5
-    pp = x_ref.copy()
-    F_prev = np.empty(n)
-    F_p = np.empty(n)
-    F_m = np.empty(n)
-    b = np.empty(n)
+    pp, F_prev, F_p, F_m, b = work[0], work[1], work[2], work[3], work[4]
+    for i in range(n):
+        pp[i] = x_ref[i]
     if not _F(p, pp, de, F_prev, b):
         return False
     for j in range(n):
@@ -247,9 +251,19 @@ def observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt):
     T: the (N+1)² template of ``_augmented`` (−K2, −σI); the per-call entries as there — c = f + Bu + K2 x
     (eq. 4), Ê's row entries φ (eq. 5), −Γφ P_row and Γφ P_row x (eq. 9); rows may be ints or floats.
     """
+    A = np.empty(T.shape)
+    observer_augmented_to(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt, A)
+    return A
+
+
+@_jit
+def observer_augmented_to(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt, A):
+    """:func:`observer_augmented` into ``A`` (the template's shape; distinct from T)."""
     n = x.shape[0]
     N = T.shape[0] - 1
-    A = T.copy()
+    for i in range(N + 1):
+        for j in range(N + 1):
+            A[i, j] = T[i, j]
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -266,7 +280,6 @@ def observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt):
     for i in range(N + 1):
         for j in range(N + 1):
             A[i, j] *= dt
-    return A
 
 
 @_jit

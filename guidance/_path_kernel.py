@@ -98,6 +98,26 @@ S_LS = 0
 S_ZOBS = S_LS + LS_SIZE
 S_COUNTS = S_ZOBS + N_Z
 S_SIZE = S_COUNTS + N_SIZE
+# work layout: one update's scratch (the caller's buffer, so an update allocates nothing), and iwork: the
+# Riccati step's integer scratch
+W_X = 0  # x, f(x), B(x), the observer's new (x̂, ŵ), x_mid, f + Bu at x_mid, φ, x_r, A(x), dd_sdc's vectors
+W_FX = W_X + 5
+W_BX = W_FX + 5
+W_ZNEW = W_BX + 5
+W_XMID = W_ZNEW + N_Z
+W_FPBU = W_XMID + 5
+W_PHI = W_FPBU + 5
+W_XR = W_PHI + N_W
+W_A = W_XR + 5
+W_DD = W_A + 25
+W_SERIES = W_DD + 25  # observer_series_step's: SERIES_WORK
+SERIES_WORK = N_AUG * N_AUG + 7 * N_Z
+W_STEP = W_SERIES + SERIES_WORK  # the Riccati step's (guidance._sdre_kernel.step_in)
+if COMPILED:
+    _STEP_FLOATS, IW_SIZE = _sk.step_work_size.py_func(5, 1)
+else:  # pragma: no cover
+    _STEP_FLOATS, IW_SIZE = 0, 0
+W_SIZE = W_STEP + _STEP_FLOATS
 
 _RTOL = 4.0 * 2.220446049250313e-16  # scipy.optimize's default and smallest rtol, 4 eps
 
@@ -204,6 +224,14 @@ OBSERVER_SERIES_NORM_MAX = 0.5
 
 @_jit
 def observer_series_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
+    """:func:`observer_series_step_in` with its own scratch."""
+    N = T.shape[0] - 1
+    return observer_series_step_in(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z,
+                                   np.empty((N + 1) * (N + 1) + 7 * N))
+
+
+@_jit
+def observer_series_step_in(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z, work):
     """Fill z with the observer's exact step over dt — the same map as
     :func:`guidance._law_kernel.observer_exact_step`, ``[e^{Aug dt} (z0, 1)]_{:N}`` — by its series.
 
@@ -211,12 +239,19 @@ def observer_series_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z)
     and Γφ P_row x), so ``e^{Aug dt} (z0, 1) = e^{C dt} z0 + φ₁(C dt) c dt`` with φ₁(M) = Σ M^k/(k+1)!.
     Both series are summed until a term is below the unit roundoff of the sum: with ‖C dt‖₁ ≤
     OBSERVER_SERIES_NORM_MAX that is ≈ 15 matrix-vector products instead of a 14×14 Padé expm.
-    Returns 0 (done), 1 (‖C dt‖₁ too large: not attempted) or 2 (not finite).
+    Returns 0 (done), 1 (‖C dt‖₁ too large: not attempted) or 2 (not finite). ``work``: (N+1)² + 7N
+    scratch (no allocation here).
     """
     N = T.shape[0] - 1
-    A = _lk.observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt)
+    A = work[:(N + 1) * (N + 1)].reshape(N + 1, N + 1)
+    o = (N + 1) * (N + 1)
+    c, y, t, w, s, t2, s2 = (work[o:o + N], work[o + N:o + 2 * N], work[o + 2 * N:o + 3 * N],
+                             work[o + 3 * N:o + 4 * N], work[o + 4 * N:o + 5 * N], work[o + 5 * N:o + 6 * N],
+                             work[o + 6 * N:o + 7 * N])
+    _lk.observer_augmented_to(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt, A)
     C = A[:N, :N]
-    c = A[:N, N].copy()
+    for i in range(N):
+        c[i] = A[i, N]
     norm = 0.0
     for j in range(N):
         col = 0.0
@@ -225,12 +260,9 @@ def observer_series_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z)
         norm = max(norm, col)
     if not norm <= OBSERVER_SERIES_NORM_MAX:
         return 1
-    y = z0.copy()  # Σ C^k z0 / k!
-    t = z0.copy()
-    w = c.copy()  # Σ C^k c / (k+1)!
-    s = c.copy()
-    t2 = np.empty(N)
-    s2 = np.empty(N)
+    for i in range(N):
+        y[i] = t[i] = z0[i]  # y: Σ C^k z0 / k!
+        w[i] = s[i] = c[i]  # w: Σ C^k c / (k+1)!
     for k in range(1, 40):
         for i in range(N):
             a = 0.0
@@ -294,7 +326,7 @@ def sdc_A(p, x, A):
 
 # ------------------------------------------------------------------------------ the update
 @_jit
-def update(inp, kc, st, w_main, w_flare, out):
+def update(inp, kc, st, w_main, w_flare, out, work, iwork):
     """One SDREPathLaw update (see the module docstring); returns OK or NEEDS_PYTHON.
 
     kc: the constants, packed (``K_*`` offsets: the law's ``C_*`` numbers, the design model and the
@@ -303,7 +335,8 @@ def update(inp, kc, st, w_main, w_flare, out):
     _back, _E_back``); st: the law's state ``LS_*``, the observer's packed (x̂, ŵ) and the counts
     ``N_*``, packed (``S_*``); w_main, w_flare: (3, 5, 5) = each solver's scaled P_ss, previous scaled
     P_ss and last good (unscaled) P — stepped in place when the update commits. The warm flags
-    ``inp[IN_WARM_*]`` say whether a solver has a warm start.
+    ``inp[IN_WARM_*]`` say whether a solver has a warm start. work (``W_SIZE``), iwork (``IW_SIZE``, int64):
+    scratch, so that an update allocates nothing.
     """
     cst = kc[K_CST:K_CST + C_SIZE]
     mp = kc[K_MP:K_MP + _lk.N_MODEL_PARAMS]
@@ -321,7 +354,7 @@ def update(inp, kc, st, w_main, w_flare, out):
     zobs = st[S_ZOBS:S_ZOBS + N_Z]
     counts = st[S_COUNTS:S_COUNTS + N_SIZE]
     t = inp[IN_T]
-    x = np.empty(5)
+    x, fx, bx = work[W_X:W_X + 5], work[W_FX:W_FX + 5], work[W_BX:W_BX + 5]
     for i in range(5):
         x[i] = inp[IN_U + i]
     for i in range(5):
@@ -329,26 +362,29 @@ def update(inp, kc, st, w_main, w_flare, out):
             return NEEDS_PYTHON
     adapt = cst[C_ADAPT] != 0.0
     g = mp[_lk._G]
-    fx, bx = np.empty(5), np.empty(5)
     # the law's state, as locals until the update commits
     t_last, u_last = ls[LS_T_LAST], ls[LS_U_LAST]
     flaring, final = ls[LS_FLARING] != 0.0, ls[LS_FINAL] != 0.0
     sink_i, theta0, tau_flare, de0, alpha_f = (ls[LS_SINK_I], ls[LS_THETA0], ls[LS_TAU_FLARE], ls[LS_DE0],
                                               ls[LS_ALPHA_F])
-    z_new = zobs.copy()
+    z_new = work[W_ZNEW:W_ZNEW + N_Z]
+    for i in range(N_Z):
+        z_new[i] = zobs[i]
     dt = t - t_last
     if dt > 0:  # the observer over the held interval, x frozen at the interval midpoint
-        x_mid = np.empty(5)
+        x_mid = work[W_XMID:W_XMID + 5]
         for i in range(5):
             x_mid[i] = 0.5 * (x[i] + ls[LS_X_LAST + i])
         if not _lk.f_B(mp, x_mid, fx, bx):
             return NEEDS_PYTHON
-        fpbu = np.empty(5)
+        fpbu = work[W_FPBU:W_FPBU + 5]
         for i in range(5):
             fpbu[i] = fx[i] + bx[i] * u_last
         a_m, q_m = x_mid[1], x_mid[2]
-        phi = np.array([1.0, a_m, 1.0, a_m, q_m, 1.0, a_m, q_m])  # bases [1, α] (U̇), [1, α, q] (α̇, q̇)
-        if observer_series_step(obs_T, obs_rows, obs_gam, obs_P_rows, obs_K2, phi, x_mid, fpbu, zobs, dt, z_new):
+        phi = work[W_PHI:W_PHI + N_W]  # bases [1, α] (U̇), [1, α, q] (α̇, q̇)
+        phi[0], phi[1], phi[2], phi[3], phi[4], phi[5], phi[6], phi[7] = 1.0, a_m, 1.0, a_m, q_m, 1.0, a_m, q_m
+        if observer_series_step_in(obs_T, obs_rows, obs_gam, obs_P_rows, obs_K2, phi, x_mid, fpbu, zobs, dt, z_new,
+                                   work[W_SERIES:W_SERIES + SERIES_WORK]):
             return NEEDS_PYTHON
     if not _lk.f_B(mp, x, fx, bx):
         return NEEDS_PYTHON
@@ -370,8 +406,8 @@ def update(inp, kc, st, w_main, w_flare, out):
         if E <= cst[C_E_KEY] or X >= x_key:
             final = True
     trim_fallback = 0.0
-    x_r = np.empty(5)
-    A = np.empty((5, 5))
+    x_r = work[W_XR:W_XR + 5]
+    A = work[W_A:W_A + 25].reshape(5, 5)
     if not flaring:
         if final:  # stabilized final: the approach speed
             gamma_c = cst[C_GAMMA_APP]
@@ -420,7 +456,7 @@ def update(inp, kc, st, w_main, w_flare, out):
         x_r[0], x_r[1], x_r[2], x_r[3], x_r[4] = z_U, z_a, 0.0, x[3], z_g + z_a
         # feedforward: the design model's own q̇ = 0 elevator at x_r
         de_r = -(mp[_lk._CM0] + mp[_lk._CMA] * z_a) / mp[_lk._CMDE]
-        if not _lk.dd_sdc(mp, x, x_r, T_scale, de_r, 1e-6, A):
+        if not _lk.dd_sdc_in(mp, x, x_r, T_scale, de_r, 1e-6, A, work[W_DD:W_DD + 25].reshape(5, 5)):
             return NEEDS_PYTHON
         tau = max((cst[C_X_GATE] - X) / gs, 1.0)
         sink_c = math.nan
@@ -456,8 +492,8 @@ def update(inp, kc, st, w_main, w_flare, out):
     if not tau >= cst[C_TAU_MIN]:  # FiniteHorizonSDRE.riccati clamps it and counts: the Python update
         return NEEDS_PYTHON
     B = bx.reshape(5, 1)
-    status, P_out, _Pss, _E, _Acl, P_new, iters, _c = _sk.step(
-        A, B, T_scale, Rz_inv, sd[0], sd[1], w[0], w[1], True, sd[2], sd[3], tau,
+    status, P_out, _Pss, _E, _Acl, P_new, iters, _c = _sk.step_in(
+        work[W_STEP:], iwork, A, B, T_scale, Rz_inv, sd[0], sd[1], w[0], w[1], True, sd[2], sd[3], tau,
         True, cst[C_COND_MAX], cst[C_NEWTON_RTOL], cst[C_ALE_RTOL], int(cst[C_MAX_NEWTON]))
     if status != 0:  # the fast step would fall back to scipy: the Python update does that
         return NEEDS_PYTHON
@@ -533,4 +569,5 @@ def warm_up() -> None:
     inp = np.zeros(IN_SIZE)
     inp[IN_U] = math.nan
     w = np.zeros((3, 5, 5))
-    update(inp, np.zeros(K_SIZE), np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE))
+    update(inp, np.zeros(K_SIZE), np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE),
+           np.empty(IW_SIZE, dtype=np.int64))

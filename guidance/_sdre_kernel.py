@@ -7,7 +7,8 @@ single call from Python instead of ~100 numpy/LAPACK calls.
 
 Pieces (all on C-ordered float64 arrays):
 
-- :func:`expm`: matrix exponential by scaling and squaring with a Padé approximant —
+- :func:`expm` (:func:`expm_to`: in given work matrices): matrix exponential by scaling and squaring
+  with a Padé approximant —
   the Padé degrees m ∈ {3, 5, 7, 9, 13}, their θ_m and the evaluation of ``U``, ``V`` of
   N. J. Higham, "The scaling and squaring method for the matrix exponential revisited",
   SIAM J. Matrix Anal. Appl. 26(4):1179–1193, 2005 (Algorithm 2.3), with the choice of m and
@@ -29,6 +30,9 @@ Pieces (all on C-ordered float64 arrays):
 - :func:`step`: Newton–Kleinman on the ARE (27) from a warm start, the ALE (28), the inertia
   check, ``expm`` for (29) and the checked inversions of (30)/(31); returns a status code
   (``STATUS`` names them) instead of raising, so the caller can fall back to the reference.
+  :func:`step_in` is the same step in the caller's work buffers (:func:`step_work_size`): every
+  intermediate is a view of them, so a step allocates nothing (the ≈ 110 small allocations a step
+  made before cost ≈ 15 % of it warm and more inside a flight, where malloc's memory is cold).
 
 Why loops and not numba's ``np.linalg``/array expressions: compile time. On this project's
 2-core machines ``np.linalg.solve`` alone took 9 s to compile and the first version of this
@@ -96,26 +100,16 @@ def _mm_to(A, B, C):
 
 
 @_helper
-def _mm(A, B):
-    """A @ B (a new matrix; :func:`_mm_to`)."""
-    C = np.empty((A.shape[0], B.shape[1]))
-    _mm_to(A, B, C)
-    return C
-
-
-@_helper
-def _mm_t(A, B):
-    """A @ Bᵀ."""
+def _mm_t_to(A, B, C):
+    """C ← A @ Bᵀ (C distinct from A and B)."""
     n, k = A.shape
     m = B.shape[0]
-    C = np.empty((n, m))
     for i in range(n):
         for j in range(m):
             s = 0.0
             for p in range(k):
                 s += A[i, p] * B[j, p]
             C[i, j] = s
-    return C
 
 
 @_helper
@@ -141,12 +135,18 @@ def _fro(A):
 
 
 @_helper
-def _sym(A):
+def _sym_to(A, S):
+    """S ← (A + Aᵀ)/2 (S distinct from A)."""
     n = A.shape[0]
-    S = np.empty((n, n))
     for i in range(n):
         for j in range(n):
             S[i, j] = 0.5 * (A[i, j] + A[j, i])
+
+
+@_helper
+def _sym(A):
+    S = np.empty(A.shape)
+    _sym_to(A, S)
     return S
 
 
@@ -157,14 +157,6 @@ def _lin_to(a, X, b, Y, Z):
     for i in range(n):
         for j in range(m):
             Z[i, j] = a * X[i, j] + b * Y[i, j]
-
-
-@_helper
-def _lin(a, X, b, Y):
-    """a X + b Y (a new matrix; :func:`_lin_to`)."""
-    Z = np.empty(X.shape)
-    _lin_to(a, X, b, Y, Z)
-    return Z
 
 
 @_helper
@@ -196,13 +188,20 @@ def _all_finite(A):
 # ------------------------------------------------------------------------------ LU with partial pivoting
 @njit(cache=True, error_model="numpy")
 def lu_factor(M):
-    """In-place LU with partial pivoting of square ``M`` (as LAPACK dgetrf): returns (LU, piv, ok).
+    """LU with partial pivoting of square ``M`` (as LAPACK dgetrf): returns (LU, piv, ok).
 
     ``piv[k]`` is the row swapped with row k at step k; ok is False on an exactly zero pivot.
     """
-    N = M.shape[0]
     LU = M.copy()
-    piv = np.empty(N, dtype=np.int64)
+    piv = np.empty(M.shape[0], dtype=np.int64)
+    ok = lu_factor_in_place(LU, piv)
+    return LU, piv, ok
+
+
+@_helper
+def lu_factor_in_place(LU, piv):
+    """:func:`lu_factor` overwriting ``LU`` (the matrix on entry) with its factors, ``piv`` filled; ok."""
+    N = LU.shape[0]
     ok = True
     for k in range(N):
         p = k
@@ -225,14 +224,21 @@ def lu_factor(M):
             if f != 0.0:
                 for j in range(k + 1, N):
                     LU[i, j] -= f * LU[k, j]
-    return LU, piv, ok
+    return ok
 
 
 @njit(cache=True, error_model="numpy")
 def lu_solve(LU, piv, b):
     """Solve ``M x = b`` from :func:`lu_factor`'s factors (P M = L U: x ← P b, L y = x, U x = y)."""
-    N = LU.shape[0]
     x = b.copy()
+    lu_solve_in_place(LU, piv, x)
+    return x
+
+
+@_helper
+def lu_solve_in_place(LU, piv, x):
+    """:func:`lu_solve` overwriting ``x`` (b on entry) with the solution."""
+    N = LU.shape[0]
     for k in range(N):
         p = piv[k]
         if p != k:
@@ -247,14 +253,20 @@ def lu_solve(LU, piv, b):
         for j in range(i + 1, N):
             s -= LU[i, j] * x[j]
         x[i] = s / LU[i, i]
-    return x
 
 
 @njit(cache=True, error_model="numpy")
 def lu_solve_t(LU, piv, b):
     """Solve ``Mᵀ x = b`` from the same factors (Mᵀ = Uᵀ Lᵀ P: Uᵀ y = b, Lᵀ z = y, x = Pᵀ z)."""
-    N = LU.shape[0]
     x = b.copy()
+    lu_solve_t_in_place(LU, piv, x)
+    return x
+
+
+@_helper
+def lu_solve_t_in_place(LU, piv, x):
+    """:func:`lu_solve_t` overwriting ``x`` (b on entry) with the solution."""
+    N = LU.shape[0]
     for i in range(N):
         s = x[i]
         for j in range(i):
@@ -269,7 +281,6 @@ def lu_solve_t(LU, piv, b):
         p = piv[k]
         if p != k:
             x[k], x[p] = x[p], x[k]
-    return x
 
 
 @njit(cache=True, error_model="numpy")
@@ -288,14 +299,20 @@ def kron_sum(F):
 
 
 @_helper
-def _vech_index(n):
-    """k(i, j) of the unknowns of a symmetric n×n matrix (i ≤ j, row by row; both triangles filled)."""
-    idx = np.empty((n, n), dtype=np.int64)
+def _vech_index_to(idx):
+    """idx ← k(i, j) of the unknowns of a symmetric n×n matrix (i ≤ j, row by row; both triangles filled)."""
+    n = idx.shape[0]
     k = 0
     for i in range(n):
         for j in range(i, n):
             idx[i, j] = idx[j, i] = k
             k += 1
+
+
+@_helper
+def _vech_index(n):
+    idx = np.empty((n, n), dtype=np.int64)
+    _vech_index_to(idx)
     return idx
 
 
@@ -306,9 +323,23 @@ def lyap_sym_factor(F, trans):
     Kronecker sum :func:`kron_sum` (≈ 5× less elimination). Returns (LU, piv, ok, idx); ok is False on
     an exactly zero pivot (the operator is singular: λ_i + λ_j = 0 for two eigenvalues of F)."""
     n = F.shape[0]
-    idx = _vech_index(n)
     m = n * (n + 1) // 2
-    M = np.zeros((m, m))
+    idx = _vech_index(n)
+    LU = np.empty((m, m))
+    piv = np.empty(m, dtype=np.int64)
+    ok = lyap_sym_factor_to(F, trans, idx, LU, piv)
+    return LU, piv, ok, idx
+
+
+@_helper
+def lyap_sym_factor_to(F, trans, idx, M, piv):
+    """:func:`lyap_sym_factor` into ``M`` (m×m, overwritten with the factors) and ``piv``, for the unknowns'
+    numbering ``idx`` (:func:`_vech_index`); returns ok."""
+    n = F.shape[0]
+    m = M.shape[0]
+    for i in range(m):
+        for j in range(m):
+            M[i, j] = 0.0
     for i in range(n):
         for j in range(i, n):
             r = idx[i, j]
@@ -319,26 +350,29 @@ def lyap_sym_factor(F, trans):
                 else:
                     M[r, idx[l, j]] += F[i, l]  # (F X)_ij = Σ_l F_il X_lj
                     M[r, idx[i, l]] += F[j, l]  # (X Fᵀ)_ij = Σ_l X_il F_jl
-    LU, piv, ok = lu_factor(M)
-    return LU, piv, ok, idx
+    return lu_factor_in_place(M, piv)
 
 
 @njit(cache=True, error_model="numpy")
 def lyap_sym_solve(LU, piv, idx, C):
     """The symmetric X with (operator of :func:`lyap_sym_factor`)(X) = C, for symmetric C (its upper
     triangle is read)."""
+    X = np.empty(C.shape)
+    lyap_sym_solve_to(LU, piv, idx, C, np.empty(LU.shape[0]), X)
+    return X
+
+
+@_helper
+def lyap_sym_solve_to(LU, piv, idx, C, b, X):
+    """:func:`lyap_sym_solve` into ``X`` (distinct from C), ``b`` (m) as scratch."""
     n = C.shape[0]
-    m = n * (n + 1) // 2
-    b = np.empty(m)
     for i in range(n):
         for j in range(i, n):
             b[idx[i, j]] = C[i, j]
-    x = lu_solve(LU, piv, b)
-    X = np.empty((n, n))
+    lu_solve_in_place(LU, piv, b)
     for i in range(n):
         for j in range(n):
-            X[i, j] = x[idx[i, j]]
-    return X
+            X[i, j] = b[idx[i, j]]
 
 
 @njit(cache=True, error_model="numpy")
@@ -350,34 +384,39 @@ def lyap_sym_solve_other(LU, piv, idx, C):
     Ω = diag(1 for a diagonal unknown, 2 for an off-diagonal one): M(F) = Ω⁻¹ M(Fᵀ)ᵀ Ω. So
     M(F) x = c is M(Fᵀ)ᵀ (Ω x) = Ω c, a transposed solve with the same LU (the weights are powers of
     two: no rounding)."""
-    n = C.shape[0]
-    m = n * (n + 1) // 2
-    b = np.empty(m)
-    for i in range(n):
-        for j in range(i, n):
-            b[idx[i, j]] = C[i, j] if i == j else 2.0 * C[i, j]
-    y = lu_solve_t(LU, piv, b)
-    X = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            X[i, j] = y[idx[i, j]] if i == j else 0.5 * y[idx[i, j]]
+    X = np.empty(C.shape)
+    lyap_sym_solve_other_to(LU, piv, idx, C, np.empty(LU.shape[0]), X)
     return X
 
 
 @_helper
-def _solve_mat(M, Bm):
-    """M⁻¹ Bm (columns through one LU; a zero pivot gives non-finite numbers, checked by the caller)."""
+def lyap_sym_solve_other_to(LU, piv, idx, C, b, X):
+    """:func:`lyap_sym_solve_other` into ``X`` (distinct from C), ``b`` (m) as scratch."""
+    n = C.shape[0]
+    for i in range(n):
+        for j in range(i, n):
+            b[idx[i, j]] = C[i, j] if i == j else 2.0 * C[i, j]
+    lu_solve_t_in_place(LU, piv, b)
+    for i in range(n):
+        for j in range(n):
+            X[i, j] = b[idx[i, j]] if i == j else 0.5 * b[idx[i, j]]
+
+
+@_helper
+def _solve_mat_to(M, Bm, X, LU, piv, col):
+    """X ← M⁻¹ Bm (columns through one LU; a zero pivot gives non-finite numbers, checked by the caller);
+    LU (n×n), piv (n) and col (n) are scratch."""
     n, m = Bm.shape
-    LU, piv, ok = lu_factor(M)
-    X = np.empty((n, m))
-    col = np.empty(n)
+    for i in range(n):
+        for j in range(n):
+            LU[i, j] = M[i, j]
+    lu_factor_in_place(LU, piv)
     for j in range(m):
         for i in range(n):
             col[i] = Bm[i, j]
-        x = lu_solve(LU, piv, col)
+        lu_solve_in_place(LU, piv, col)
         for i in range(n):
-            X[i, j] = x[i]
-    return X
+            X[i, j] = col[i]
 
 
 @_helper
@@ -489,15 +528,14 @@ def _ell(normA, temp, coeff, two_m):
 
 
 @_helper
-def _pade_choice(A, A2, A4, A6):
-    """(m, s) of Al-Mohy & Higham 2009 Algorithm 5.1 with exact 1-norms, given A², A⁴, A⁶."""
+def _pade_choice(A, A2, A4, A6, absA, T, v, w):
+    """(m, s) of Al-Mohy & Higham 2009 Algorithm 5.1 with exact 1-norms, given A², A⁴, A⁶ (absA, T: n×n,
+    v, w: n, scratch)."""
     n = A.shape[0]
-    absA = np.empty((n, n))
     for i in range(n):
+        v[i] = 1.0
         for j in range(n):
             absA[i, j] = abs(A[i, j])
-    v = np.ones(n)
-    w = np.empty(n)
     normA = _spin(absA, v, w)  # ‖A‖₁
     if normA == 0.0:
         return 3, 0
@@ -512,7 +550,8 @@ def _pade_choice(A, A2, A4, A6):
         temp = _spin(absA, v, w)  # → ‖|A|¹¹‖₁
     if eta1 < _THETA[1] and _ell(normA, temp, _ELL_COEFF[1], 10.0) == 0:
         return 5, 0
-    d8 = _norm1(_mm(A4, A4)) ** 0.125
+    _mm_to(A4, A4, T)
+    d8 = _norm1(T) ** 0.125
     eta3 = max(d6, d8)
     for _ in range(4):
         temp = _spin(absA, v, w)  # → ‖|A|¹⁵‖₁
@@ -522,7 +561,8 @@ def _pade_choice(A, A2, A4, A6):
         temp = _spin(absA, v, w)  # → ‖|A|¹⁹‖₁
     if eta3 < _THETA[3] and _ell(normA, temp, _ELL_COEFF[3], 18.0) == 0:
         return 9, 0
-    d10 = _norm1(_mm(A6, A4)) ** 0.1
+    _mm_to(A6, A4, T)
+    d10 = _norm1(T) ** 0.1
     eta4 = max(d8, d10)
     eta5 = min(eta3, eta4)
     s = 0
@@ -541,6 +581,10 @@ def _pade_choice(A, A2, A4, A6):
     return 13, s
 
 
+#: n×n work matrices :func:`expm_to` takes
+EXPM_WORK = 12
+
+
 @njit(cache=True, error_model="numpy")
 def expm(A):
     """Matrix exponential e^A of a square float64 matrix: scaling and squaring, Padé [m/m].
@@ -548,15 +592,23 @@ def expm(A):
     Higham 2005 Algorithm 2.3 (Padé degrees, θ_m, the U/V evaluation of degree 13 with A², A⁴, A⁶)
     with the m and s of Al-Mohy & Higham 2009 Algorithm 5.1, as ``scipy.linalg.expm`` (general
     matrix path; scipy's special handling of diagonal and triangular input is not reproduced).
-    The intermediates live in one work array (this runs at every SDRE step).
     """
     n = A.shape[0]
-    W = np.empty((10, n, n))
+    X = np.empty((n, n))
+    expm_to(A, X, np.empty((EXPM_WORK, n, n)), np.empty(n, dtype=np.int64), np.empty((2, n)))
+    return X
+
+
+@_helper
+def expm_to(A, X, W, piv, vec):
+    """X ← e^A (:func:`expm`) with the intermediates in W (``EXPM_WORK`` n×n matrices), piv (n) and vec
+    (2×n): no allocation (this runs at every SDRE step). X is distinct from A and W."""
+    n = A.shape[0]
     A2, A4, A6, A8, As, U, V, T1, T2, T3 = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7], W[8], W[9]
     _mm_to(A, A, A2)
     _mm_to(A2, A2, A4)
     _mm_to(A4, A2, A6)
-    m, s = _pade_choice(A, A2, A4, A6)
+    m, s = _pade_choice(A, A2, A4, A6, W[10], T1, vec[0], vec[1])
     if m == 13:
         c = 2.0 ** (-s)
         _lin_to(c, A, 0.0, A, As)
@@ -594,24 +646,29 @@ def expm(A):
         _mm_to(A, T1, U)
     # r_m = (V − U)⁻¹ (V + U) = I + 2 (V − U)⁻¹ U
     _lin_to(1.0, V, -1.0, U, T1)
-    X = _solve_mat(T1, U)
+    _solve_mat_to(T1, U, X, W[11], piv, vec[0])
     for i in range(n):
         for j in range(n):
             X[i, j] *= 2.0
         X[i, i] += 1.0
-    Y = T2
+    Z, Y = X, T2
     for _ in range(s):  # squarings, between X and a work matrix
-        _mm_to(X, X, Y)
-        X, Y = Y, X
-    return X.copy() if s % 2 == 1 else X
+        _mm_to(Z, Z, Y)
+        Z, Y = Y, Z
+    if s % 2 == 1:  # the last square is in the work matrix
+        for i in range(n):
+            for j in range(n):
+                X[i, j] = Z[i, j]
 
 
 # ------------------------------------------------------------------------------ small symmetric helpers
 @_helper
-def _is_pos_def(M):
-    """Cholesky of symmetric M succeeds (all pivots > 0), as LAPACK dpotrf's info == 0."""
+def _is_pos_def(M, L):
+    """Cholesky of symmetric M succeeds (all pivots > 0), as LAPACK dpotrf's info == 0 (L: n×n scratch)."""
     n = M.shape[0]
-    L = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            L[i, j] = 0.0
     for j in range(n):
         s = M[j, j]
         for k in range(j):
@@ -629,30 +686,46 @@ def _is_pos_def(M):
 
 
 @_helper
-def _inv_checked(M, cond_max):
-    """(M⁻¹, cond) of symmetric M, refused as the reference refuses it (``np.linalg.cond`` > cond_max,
+def _inv_checked(M, cond_max, Minv, W, piv, col):
+    """Minv ← M⁻¹ of symmetric M, refused as the reference refuses it (``np.linalg.cond`` > cond_max,
     then ``np.linalg.inv``): the inverse by LU with partial pivoting (what ``inv`` runs); the 2-norm
     condition number is bounded by ‖M‖_F ‖M⁻¹‖_F, so only when that bound exceeds cond_max is cond₂
-    itself computed (max |λ| / min |λ|, Jacobi). Returns (zeros, cond) when refused, (zeros, inf) when
-    singular; the cond returned with an accepted inverse may be the bound."""
-    Minv = _solve_mat(M, np.eye(M.shape[0]))  # an exactly zero pivot gives non-finite entries
+    itself computed (max |λ| / min |λ|, Jacobi). Returns cond; Minv is zeros when refused (cond >
+    cond_max) or singular (cond inf); the cond returned with an accepted inverse may be the bound.
+    W: 2 n×n scratch matrices, piv (n), col (n)."""
+    n = M.shape[0]
+    I = W[0]
+    for i in range(n):
+        for j in range(n):
+            I[i, j] = 0.0
+        I[i, i] = 1.0
+    _solve_mat_to(M, I, Minv, W[1], piv, col)  # an exactly zero pivot gives non-finite entries
     if not _all_finite(Minv):
-        return np.zeros_like(M), math.inf
+        _lin_to(0.0, I, 0.0, I, Minv)
+        return math.inf
     c = _fro(M) * _fro(Minv)
     if c <= cond_max:
-        return Minv, c
-    w, _V = eig_sym(M)
+        return c
+    w, _V = eig_sym(M)  # (allocates; rare: the bound settles almost every step)
     lo, hi = abs(w[0]), abs(w[0])
     for x in w:
         lo = min(lo, abs(x))
         hi = max(hi, abs(x))
     c = hi / lo if lo > 0.0 else math.inf
     if not c <= cond_max:
-        return np.zeros_like(M), c
-    return Minv, c
+        _lin_to(0.0, I, 0.0, I, Minv)
+    return c
 
 
 # ------------------------------------------------------------------------------ the step
+# the step's n×n work matrices (one allocation per step: views of one buffer)
+(_P, _PZ, _E, _ACL, _AZ, _G, _TMP1, _TMP2, _TMP3, _RES, _DP, _P_OUT, _PSS_OUT, _E_OUT, _DELTA,
+ _FH) = range(16)
+_FH_WORK = 8  # _finite_horizon's own
+_INV_WORK = 2  # _inv_checked's
+_NW = _FH + _FH_WORK + _INV_WORK + EXPM_WORK
+
+
 @njit(cache=True, error_model="numpy")
 def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, negative, cond_max,
          newton_rtol, ale_rtol, max_newton):
@@ -665,40 +738,79 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
     (s); negative: the variant. Returns ``(status, P, P_ss, E, A_cl, P_ss_scaled, newton_iterations,
     cond)``: P, P_ss, E unscaled, A_cl in z. ``status`` 0 means accepted (else see ``STATUS``; the
     matrices are then not to be used); ``cond`` is the failing condition number for statuses 7–9.
+
+    Every intermediate lives in one work buffer allocated here (the returned matrices are views of
+    it), so a step allocates twice instead of ≈ 110 times; :func:`step_in` takes the buffers.
     """
+    n_float, n_int = step_work_size(A.shape[0], B.shape[1])
+    return step_in(np.empty(n_float), np.empty(n_int, dtype=np.int64), A, B, T, Rinv, Qz, Sz, P_warm, P_prev,
+                   extrapolate, back, E_back, tau, negative, cond_max, newton_rtol, ale_rtol, max_newton)
+
+
+@njit(cache=True)
+def step_work_size(n, m):
+    """(float64, int64) buffer lengths :func:`step_in` takes for n states and m controls."""
+    k = n * (n + 1) // 2
+    return _NW * n * n + 4 * n * m + k * k + k + n, k + n + n * n
+
+
+@_helper
+def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, negative, cond_max,
+            newton_rtol, ale_rtol, max_newton):
+    """:func:`step` in the caller's work buffers (lengths :func:`step_work_size`; the returned matrices
+    are views of ``buf``, valid until it is used again): no allocation."""
     n = A.shape[0]
     mB = B.shape[1]
+    m = n * (n + 1) // 2
+    nn = n * n
+    W = buf[:_NW * nn].reshape(_NW, n, n)
+    o = _NW * nn
+    Bz = buf[o:o + n * mB].reshape(n, mB)
+    PB = buf[o + n * mB:o + 2 * n * mB].reshape(n, mB)
+    RBt = buf[o + 2 * n * mB:o + 3 * n * mB].reshape(mB, n)
+    RWt = buf[o + 3 * n * mB:o + 4 * n * mB].reshape(mB, n)
+    o += 4 * n * mB
+    LU = buf[o:o + m * m].reshape(m, m)
+    vec = buf[o + m * m:o + m * m + m]
+    col = buf[o + m * m + m:o + m * m + m + n]
+    piv, piv_n, idx = ints[:m], ints[m:m + n], ints[m + n:m + n + nn].reshape(n, n)
+    _vech_index_to(idx)
+    P, Pz, E, A_cl, Az, G = W[_P], W[_PZ], W[_E], W[_ACL], W[_AZ], W[_G]
     status, iters, c = 0, 0, 0.0
-    P = _lin(2.0, P_warm, -1.0, P_prev) if extrapolate else P_warm.copy()  # start error O(Δx²)
-    Pz = np.zeros((n, n))
-    E = np.zeros((n, n))
-    A_cl = np.zeros((n, n))
+    if extrapolate:  # start error O(Δx²)
+        _lin_to(2.0, P_warm, -1.0, P_prev, P)
+    for i in range(n):
+        for j in range(n):
+            if not extrapolate:
+                P[i, j] = P_warm[i, j]
+            Pz[i, j] = E[i, j] = A_cl[i, j] = 0.0
     if not (_all_finite(A) and _all_finite(B) and math.isfinite(tau)):
         return 1, Pz, P, E, A_cl, P, iters, c
-    Az = np.empty((n, n))
-    Bz = np.empty((n, mB))
     for i in range(n):
         for j in range(n):
             Az[i, j] = A[i, j] * T[j] / T[i]  # T⁻¹ A T
         for j in range(mB):
             Bz[i, j] = B[i, j] / T[i]  # T⁻¹ B
-    G = _mm(Bz, _mm_t(Rinv, Bz))  # B R⁻¹ Bᵀ
+    _mm_t_to(Rinv, Bz, RBt)
+    _mm_to(Bz, RBt, G)  # B R⁻¹ Bᵀ
+    X, WRW, Res, dP = W[_TMP2], W[_TMP3], W[_RES], W[_DP]
     # Newton–Kleinman (Paper I eq. 27) on the symmetric unknowns: each step solves A_clᵀ ΔP + ΔP A_cl = −R(P);
     # once that step is below newton_rtol·‖P‖, P is accepted and the ALE (28) is solved at the same A_cl.
     while True:
-        A_cl = _lin(1.0, Az, -1.0, _mm(G, P))
-        LU, piv, ok, idx = lyap_sym_factor(A_cl, True)
+        _mm_to(G, P, W[_TMP1])
+        _lin_to(1.0, Az, -1.0, W[_TMP1], A_cl)
+        ok = lyap_sym_factor_to(A_cl, True, idx, LU, piv)
         if not ok:
             status = 2
             break
-        W = _mm(P, Bz)
-        X = _mm(P, Az)
-        WRW = _mm(W, _mm_t(Rinv, W))
-        Res = np.empty((n, n))
+        _mm_to(P, Bz, PB)
+        _mm_to(P, Az, X)
+        _mm_t_to(Rinv, PB, RWt)
+        _mm_to(PB, RWt, WRW)
         for i in range(n):
             for j in range(n):
                 Res[i, j] = -(X[i, j] + X[j, i] - WRW[i, j] + Qz[i, j])  # −R(P), eq. (27)
-        dP = lyap_sym_solve(LU, piv, idx, Res)  # A_clᵀ ΔP + ΔP A_cl = −R(P)
+        lyap_sym_solve_to(LU, piv, idx, Res, vec, dP)  # A_clᵀ ΔP + ΔP A_cl = −R(P)
         step_size = _fro(dP)
         size = _fro(P)
         if not (math.isfinite(step_size) and size > 0.0):
@@ -710,30 +822,32 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
             status = 4
             break
         iters += 1
-        P = _lin(1.0, P, 1.0, dP)
+        _lin_to(1.0, P, 1.0, dP, P)
     if status == 0:
-        E = lyap_sym_solve_other(LU, piv, idx, G)  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ, the same factors
-        AE = _mm(A_cl, E)
+        lyap_sym_solve_other_to(LU, piv, idx, G, vec, E)  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ, the same factors
+        AE = W[_TMP1]
+        _mm_to(A_cl, E, AE)
         res = 0.0
         for i in range(n):
             for j in range(n):
                 res = max(res, abs(AE[i, j] + AE[j, i] - G[i, j]))
         if not res <= ale_rtol * (2.0 * _absmax(A_cl) * _absmax(E) * n + _absmax(G)):
             status = 5
-        # inertia: E ≻ 0 ⇔ A_cl anti-stable ("negative"); E ≺ 0 ⇔ A_cl stable ("positive")
-        elif not _is_pos_def(_lin(1.0 if negative else -1.0, E, 0.0, E)):
-            status = 6
+        else:
+            # inertia: E ≻ 0 ⇔ A_cl anti-stable ("negative"); E ≺ 0 ⇔ A_cl stable ("positive")
+            _lin_to(1.0 if negative else -1.0, E, 0.0, E, W[_TMP2])
+            if not _is_pos_def(W[_TMP2], W[_TMP3]):
+                status = 6
     if status == 0:
-        status, Delta, c = _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max)
+        Delta = W[_DELTA]
+        status, c = _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W[_FH:], piv_n, col)
         if status == 0:
-            Pz = _lin(1.0, Delta, 1.0, P)  # eq. (31)
-            if not _all_finite(Pz):
+            _lin_to(1.0, Delta, 1.0, P, W[_TMP1])  # eq. (31)
+            if not _all_finite(W[_TMP1]):
                 status = 10
-            Pz = _sym(Pz)
+            _sym_to(W[_TMP1], Pz)
     # undo the scalings (eq. 31's P and eq. 27's P_ss by c/TTᵀ, E by TTᵀ)
-    P_out = np.empty((n, n))
-    Pss_out = np.empty((n, n))
-    E_out = np.empty((n, n))
+    P_out, Pss_out, E_out = W[_P_OUT], W[_PSS_OUT], W[_E_OUT]
     for i in range(n):
         for j in range(n):
             P_out[i, j] = Pz[i, j] * back[i, j]
@@ -743,24 +857,51 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
 
 
 @_helper
-def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max):
-    """(status, K⁻¹ of eq. 31, failing cond) from eqs (29)–(30); status 0, 7, 8 or 9 (see STATUS)."""
+def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W, piv, col):
+    """Delta ← K⁻¹ of eq. 31 from eqs (29)–(30); returns (status, failing cond), status 0, 7, 8 or 9 (see
+    STATUS). W: work matrices (``_FH_WORK`` + ``_INV_WORK`` + ``EXPM_WORK``), piv (n), col (n)."""
     n = A_cl.shape[0]
+    T0, T1, T2, T3, T4, M = W[0], W[1], W[2], W[3], W[4], W[5]
+    W_inv = W[_FH_WORK:_FH_WORK + _INV_WORK]
+    W_expm = W[_FH_WORK + _INV_WORK:]
+    vec = W[6][:2]  # expm's two n-vectors (rows of a spare work matrix)
     if negative:
-        K_f, c = _inv_checked(_lin(1.0, Sz, -1.0, P), cond_max)  # eq. (30)
+        K_f = T1
+        _lin_to(1.0, Sz, -1.0, P, T0)
+        c = _inv_checked(T0, cond_max, K_f, W_inv, piv, col)  # eq. (30)
         if not c <= cond_max:
-            return 7, K_f, c
-        M = expm(_lin(-tau, A_cl, 0.0, A_cl))  # e^{A_cl (t − t_f)}, both sides of eq. (29)
-        K = _lin(1.0, _mm_t(_mm(M, _lin(1.0, K_f, -1.0, E)), M), 1.0, E)  # eq. (29)
-        Delta, c = _inv_checked(_sym(K), cond_max)  # K⁻¹ in eq. (31)
+            return 7, c
+        _lin_to(-tau, A_cl, 0.0, A_cl, T0)
+        expm_to(T0, M, W_expm, piv, vec)  # e^{A_cl (t − t_f)}, both sides of eq. (29)
+        _lin_to(1.0, K_f, -1.0, E, T2)
+        _mm_to(M, T2, T3)
+        _mm_t_to(T3, M, T4)
+        _lin_to(1.0, T4, 1.0, E, T2)  # eq. (29)
+        _sym_to(T2, T3)
+        c = _inv_checked(T3, cond_max, Delta, W_inv, piv, col)  # K⁻¹ in eq. (31)
         if not c <= cond_max:
-            return 8, Delta, c
-        return 0, Delta, c
-    D_f = _lin(1.0, Sz, -1.0, P)  # K(x, t_f)⁻¹, eq. (30)
-    Phi = expm(_lin(tau, A_cl, 0.0, A_cl))
-    inner = _lin(1.0, np.eye(n), -1.0, _mm(D_f, _lin(1.0, E, -1.0, _mm_t(_mm(Phi, E), Phi))))
+            return 8, c
+        return 0, c
+    D_f = T1
+    _lin_to(1.0, Sz, -1.0, P, D_f)  # K(x, t_f)⁻¹, eq. (30)
+    _lin_to(tau, A_cl, 0.0, A_cl, T0)
+    expm_to(T0, M, W_expm, piv, vec)  # Φ
+    _mm_to(M, E, T2)
+    _mm_t_to(T2, M, T3)
+    _lin_to(1.0, E, -1.0, T3, T2)
+    _mm_to(D_f, T2, T3)
+    inner = T4
+    for i in range(n):
+        for j in range(n):
+            inner[i, j] = (1.0 if i == j else 0.0) - T3[i, j]
     sv = singular_values(inner)
     c = sv.max() / sv.min() if sv.min() > 0.0 else math.inf
     if not c <= cond_max:
-        return 9, inner, c
-    return 0, _mm(Phi.T.copy(), _solve_mat(inner, _mm(D_f, Phi))), c
+        return 9, c
+    _mm_to(D_f, M, T2)
+    _solve_mat_to(inner, T2, T3, T0, piv, col)
+    for i in range(n):
+        for j in range(n):
+            T2[i, j] = M[j, i]  # Φᵀ
+    _mm_to(T2, T3, Delta)
+    return 0, c

@@ -397,6 +397,8 @@ class SDREPathLaw(_SDREReporting):
         self._zobs = self._st[_pk.S_ZOBS:_pk.S_ZOBS + _pk.N_Z]
         self._counts = self._st[_pk.S_COUNTS:_pk.S_COUNTS + _pk.N_SIZE]
         self._out = np.zeros(_pk.OUT_SIZE)
+        self._work = np.empty(_pk.W_SIZE)  # the compiled update's scratch
+        self._iwork = np.empty(_pk.IW_SIZE, dtype=np.int64)
         self.rate_hz = c.rate_hz
         self.name = "sdre-path" if c.adaptation else "sdre-path-noadapt"
         self._scale = np.array([100.0, 0.1, 0.1, 1000.0, 0.1])
@@ -635,7 +637,7 @@ class SDREPathLaw(_SDREReporting):
         if _pk.update(np.array((t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft,
                                 state.theta_rad, state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps,
                                 state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm)),
-                      kc, self._st, w_m, w_f, out):
+                      kc, self._st, w_m, w_f, out, self._work, self._iwork):
             return None
         o = out.tolist()
         self._internals = dict(zip(_INTERNALS, o))
