@@ -50,6 +50,11 @@ from numba import njit
 
 #: internal helpers: no CPython entry point (less to compile), IEEE division (no exception branches)
 _helper = njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
+#: loop bodies written once over their dimensions and inlined (numba IR) where called: a helper calls its
+#: body with literal dimensions for the sizes of the SDRE step (5 states, 15 Lyapunov unknowns), which LLVM
+#: then unrolls — a 5×5 product 2.4× faster — and with the run-time ones otherwise; the same operations in
+#: the same order either way (bit-identical results)
+_body = njit(cache=True, error_model="numpy", no_cpython_wrapper=True, inline="always")
 
 #: step() status codes → the fall-back reason :mod:`guidance.sdre_fast` records.
 STATUS = {
@@ -86,10 +91,17 @@ _B13 = np.array([64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1
 # ------------------------------------------------------------------------------ small dense helpers
 @_helper
 def _mm_to(A, B, C):
-    """C ← A @ B for small matrices (C distinct from A and B; loops: no BLAS call, no thread hand-off,
-    the inner loop vectorizes)."""
+    """C ← A @ B for small matrices (C distinct from A and B; loops: no BLAS call, no thread hand-off)."""
     n, k = A.shape
     m = B.shape[1]
+    if n == 5 and k == 5 and m == 5:
+        _mm_body(A, B, C, 5, 5, 5)
+    else:
+        _mm_body(A, B, C, n, k, m)
+
+
+@_body
+def _mm_body(A, B, C, n, k, m):
     for i in range(n):
         for j in range(m):
             C[i, j] = 0.0
@@ -154,6 +166,14 @@ def _sym(A):
 def _lin_to(a, X, b, Y, Z):
     """Z ← a X + b Y elementwise (Z may be X or Y; loops: no array-expression code to compile)."""
     n, m = X.shape
+    if n == 5 and m == 5:
+        _lin_body(a, X, b, Y, Z, 5, 5)
+    else:
+        _lin_body(a, X, b, Y, Z, n, m)
+
+
+@_body
+def _lin_body(a, X, b, Y, Z, n, m):
     for i in range(n):
         for j in range(m):
             Z[i, j] = a * X[i, j] + b * Y[i, j]
@@ -202,6 +222,15 @@ def lu_factor(M):
 def lu_factor_in_place(LU, piv):
     """:func:`lu_factor` overwriting ``LU`` (the matrix on entry) with its factors, ``piv`` filled; ok."""
     N = LU.shape[0]
+    if N == 15:
+        return _lu_factor_body(LU, piv, 15)
+    if N == 5:
+        return _lu_factor_body(LU, piv, 5)
+    return _lu_factor_body(LU, piv, N)
+
+
+@_body
+def _lu_factor_body(LU, piv, N):
     ok = True
     for k in range(N):
         p = k
@@ -239,6 +268,16 @@ def lu_solve(LU, piv, b):
 def lu_solve_in_place(LU, piv, x):
     """:func:`lu_solve` overwriting ``x`` (b on entry) with the solution."""
     N = LU.shape[0]
+    if N == 15:
+        _lu_solve_body(LU, piv, x, 15)
+    elif N == 5:
+        _lu_solve_body(LU, piv, x, 5)
+    else:
+        _lu_solve_body(LU, piv, x, N)
+
+
+@_body
+def _lu_solve_body(LU, piv, x, N):
     for k in range(N):
         p = piv[k]
         if p != k:
@@ -267,6 +306,14 @@ def lu_solve_t(LU, piv, b):
 def lu_solve_t_in_place(LU, piv, x):
     """:func:`lu_solve_t` overwriting ``x`` (b on entry) with the solution."""
     N = LU.shape[0]
+    if N == 15:
+        _lu_solve_t_body(LU, piv, x, 15)
+    else:
+        _lu_solve_t_body(LU, piv, x, N)
+
+
+@_body
+def _lu_solve_t_body(LU, piv, x, N):
     for i in range(N):
         s = x[i]
         for j in range(i):
@@ -505,6 +552,13 @@ def _spin(absA, v, w):
     """v ← |A|ᵀ v (w is scratch): with v = (|A|ᵀ)^j 1, max(v) is ‖ |A|^j ‖₁ (exact for a nonnegative
     matrix, whose 1-norm is its largest column sum); returns that max."""
     n = absA.shape[0]
+    if n == 5:
+        return _spin_body(absA, v, w, 5)
+    return _spin_body(absA, v, w, n)
+
+
+@_body
+def _spin_body(absA, v, w, n):
     for j in range(n):
         s = 0.0
         for i in range(n):
