@@ -407,3 +407,58 @@ def test_compiled_update_hands_a_failing_riccati_step_to_python():
     assert sf["riccati_fast_reference_fallbacks"] == sr["riccati_fast_reference_fallbacks"]
     assert sf["python_updates"] >= sr["riccati_fast_reference_fallbacks"]
     assert sf["updates"] == sr["updates"] == len(states) - 1
+
+
+@needs_compiled
+def test_compiled_update_allocates_nothing():
+    """The compiled update works in the law's buffers: numba's runtime allocates nothing during an update but
+    one box per array argument (the Python-to-numba call), and the Riccati step called from Python its two
+    work buffers. Counted by numba's own allocation statistics (NUMBA_NRT_STATS, a fresh interpreter) over the
+    first 300 updates of a replayed flight; ≈ 140 allocations per update before issue 9's buffers."""
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+sys.path.insert(0, {str(Path(__file__).parent)!r})
+import numpy as np
+from numba.core.runtime import rtsys
+from guidance import _path_kernel as pk, _sdre_kernel as sk
+import test_sdre_law_speed as t
+d = np.load(t.DATA / t.FLIGHTS[1])
+names = [str(s) for s in d["fields"]]
+states = [t._state(names, r) for r in d["states"][:301]]
+from guidance.sdre_law import SDREPathLaw
+from landing.sdre_setup import sdre_config
+from landing.state import LandingTarget
+extra, calls = [], []
+kernel_update = pk.update
+def counted(*args):
+    a0 = rtsys.get_allocation_stats().alloc
+    status = kernel_update(*args)
+    calls.append(status)
+    extra.append(rtsys.get_allocation_stats().alloc - a0 - sum(isinstance(a, np.ndarray) for a in args))
+    return status
+pk.update = counted
+law = SDREPathLaw(sdre_config("c182"))
+law.reset(states[0], LandingTarget(float(d["target"][0]), float(d["target"][1])))
+for s in states[1:]:
+    law.update(s.time_s, s)
+ok = [e for e, c in zip(extra, calls) if c == pk.OK]
+# the Riccati step from Python (FastFiniteHorizonSDRE's path): its arguments' boxes and two work buffers
+A = np.array([[-0.5, 1.0], [0.0, 0.3]]); B = np.array([[0.0], [1.0]]); I2 = np.eye(2)
+args = (A, B, np.ones(2), np.eye(1), I2, I2, I2, I2, False, I2, I2, 1.0, True, 1e14, 1e-13, 1e-8, 6)
+sk.step(*args)
+a0 = rtsys.get_allocation_stats().alloc
+sk.step(*args)
+step_extra = rtsys.get_allocation_stats().alloc - a0 - sum(isinstance(a, np.ndarray) for a in args)
+print(len(ok), max(ok), min(ok), step_extra)
+"""
+    root = Path(__file__).resolve().parents[1]
+    env = {**__import__("os").environ, "NUMBA_NRT_STATS": "1"}
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=600, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    n_ok, most, least, step_extra = map(int, out.stdout.split()[-4:])
+    assert n_ok >= 290  # the compiled update ran (all but the cold starts)
+    assert most == least == 0  # nothing allocated inside an update
+    assert step_extra == 2
