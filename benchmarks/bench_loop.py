@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gc
 import math
 import os
 import statistics
@@ -105,6 +106,7 @@ def closed_loop_once(controller: str, *, record: bool = False):
     writes = record_writes(plant) if record else None
     law = TimedLaw(make_law(s, plant), plant if record else None)
     with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+        gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
         t0 = time.process_time()
         res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
                   t_max_s=s.t_max_s)
@@ -131,6 +133,7 @@ def replay_cpu(plant, writes, steps: int) -> float:
     ``writes``: the writes at their steps, ``run()`` in a plain Python loop in between."""
     blocks = replay_schedule(plant, writes, steps)
     run = plant._fdm.run
+    gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
     t0 = time.process_time()
     for pending, n in blocks:
         for f, v in pending:
@@ -194,6 +197,7 @@ def floor_once(controller: str, writes, steps: int, law_log, with_law: bool):
     run, read_state, update = plant._fdm.run, plant.state, law.update
     commands = []
     with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+        gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
         t0 = time.process_time()
         for k, law_step, pending, n in blocks:
             if law_step:
@@ -231,6 +235,7 @@ def bare_held_once(steps: int, controller: str = "baseline") -> float:
     these steps are NaN steps: shown for comparison only."""
     plant = build_plant(scenario(controller))
     run = plant._fdm.run
+    gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
     t0 = time.process_time()
     for _ in range(steps):
         run()

@@ -34,6 +34,7 @@ import contextlib
 import csv
 import ctypes
 import dataclasses
+import gc
 import math
 import os
 import sys
@@ -96,6 +97,7 @@ def cpu_min(fn, repeats: int) -> float:
     """Minimum process time (s) of ``fn()`` over ``repeats`` runs."""
     best = math.inf
     for _ in range(repeats):
+        gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
         t0 = time.process_time()
         fn()
         best = min(best, time.process_time() - t0)
@@ -145,6 +147,7 @@ def closed_loop(make, repeats: int):
     for _ in range(repeats):
         plant = build_plant(s)
         law = TimedLaw(make(s, plant))
+        gc.collect()  # (as in cpu_min)
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             t0 = time.process_time()
             res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
