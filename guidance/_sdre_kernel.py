@@ -775,7 +775,7 @@ def _inv_checked(M, cond_max, Minv, W, piv, col):
 # the step's n×n work matrices (one allocation per step: views of one buffer)
 (_P, _PZ, _E, _ACL, _AZ, _G, _TMP1, _TMP2, _TMP3, _RES, _DP, _P_OUT, _PSS_OUT, _E_OUT, _DELTA,
  _FH) = range(16)
-_FH_WORK = 8  # _finite_horizon's own
+_FH_WORK = 6  # _finite_horizon's own
 _INV_WORK = 2  # _inv_checked's
 _NW = _FH + _FH_WORK + _INV_WORK + EXPM_WORK
 
@@ -805,7 +805,7 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
 def step_work_size(n, m):
     """(float64, int64) buffer lengths :func:`step_in` takes for n states and m controls."""
     k = n * (n + 1) // 2
-    return _NW * n * n + 4 * n * m + k * k + k + n, k + n + n * n
+    return _NW * n * n + 4 * n * m + k * k + k + 3 * n, k + n + n * n
 
 
 @_helper
@@ -826,7 +826,7 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
     o += 4 * n * mB
     LU = buf[o:o + m * m].reshape(m, m)
     vec = buf[o + m * m:o + m * m + m]
-    col = buf[o + m * m + m:o + m * m + m + n]
+    cols = buf[o + m * m + m:o + m * m + m + 3 * n].reshape(3, n)  # a solve's column, expm's two vectors
     piv, piv_n, idx = ints[:m], ints[m:m + n], ints[m + n:m + n + nn].reshape(n, n)
     _vech_index_to(idx)
     P, Pz, E, A_cl, Az, G = W[_P], W[_PZ], W[_E], W[_ACL], W[_AZ], W[_G]
@@ -878,7 +878,8 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
         iters += 1
         _lin_to(1.0, P, 1.0, dP, P)
     if status == 0:
-        lyap_sym_solve_other_to(LU, piv, idx, G, vec, E)  # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ, the same factors
+        # eq. (28): A_cl E + E A_clᵀ = B R⁻¹ Bᵀ, from the same factors
+        lyap_sym_solve_other_to(LU, piv, idx, G, vec, E)
         AE = W[_TMP1]
         _mm_to(A_cl, E, AE)
         res = 0.0
@@ -894,7 +895,7 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
                 status = 6
     if status == 0:
         Delta = W[_DELTA]
-        status, c = _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W[_FH:], piv_n, col)
+        status, c = _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W[_FH:], piv_n, cols)
         if status == 0:
             _lin_to(1.0, Delta, 1.0, P, W[_TMP1])  # eq. (31)
             if not _all_finite(W[_TMP1]):
@@ -911,14 +912,15 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
 
 
 @_helper
-def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W, piv, col):
+def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W, piv, cols):
     """Delta ← K⁻¹ of eq. 31 from eqs (29)–(30); returns (status, failing cond), status 0, 7, 8 or 9 (see
-    STATUS). W: work matrices (``_FH_WORK`` + ``_INV_WORK`` + ``EXPM_WORK``), piv (n), col (n)."""
+    STATUS). W: work matrices (``_FH_WORK`` + ``_INV_WORK`` + ``EXPM_WORK``), piv (n), cols (3×n: a solve's
+    column, expm's two vectors)."""
     n = A_cl.shape[0]
     T0, T1, T2, T3, T4, M = W[0], W[1], W[2], W[3], W[4], W[5]
     W_inv = W[_FH_WORK:_FH_WORK + _INV_WORK]
     W_expm = W[_FH_WORK + _INV_WORK:]
-    vec = W[6][:2]  # expm's two n-vectors (rows of a spare work matrix)
+    col, vec = cols[0], cols[1:]  # a solve's column, expm's two n-vectors
     if negative:
         K_f = T1
         _lin_to(1.0, Sz, -1.0, P, T0)

@@ -92,6 +92,28 @@ def test_fast_step_identical_to_reference_along_a_landing(flight, R, variant, ev
     assert st["cold_starts"] == 1, st
 
 
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("n, m", [(1, 1), (2, 1), (3, 2), (6, 2)])
+def test_fast_step_identical_to_reference_at_other_sizes(n, m, kernel):
+    """Systems of other sizes than the landing's 5 states (the kernel's loops at run-time dimensions, its
+    work buffers laid out for n and m): a slowly drifting A(t) with time-to-go falling, as along a flight;
+    the fast step's P equals scipy's reference within the same bound."""
+    rng = np.random.default_rng(10 * n + m)
+    A0, dA = rng.normal(size=(n, n)), 0.01 * rng.normal(size=(n, n))
+    B = rng.normal(size=(n, m))
+    Qn, Rm, Sn = np.diag(rng.uniform(0.5, 2.0, n)), np.diag(rng.uniform(0.5, 2.0, m)), 10.0 * np.eye(n)
+    solver = FastFiniteHorizonRiccati(kernel=kernel)
+    worst = 0.0
+    for k in range(40):
+        A, tau = A0 + k * dA, 20.0 - 0.5 * k
+        got = solver(A, B, Qn, Rm, Sn, tau, variant="negative")
+        ref = finite_horizon_riccati(A, B, Qn, Rm, Sn, tau, variant="negative")
+        worst = max(worst, _rel(got.P, ref.P))
+    st = solver.stats()
+    assert worst <= RTOL, worst
+    assert st["fast"] >= 35 and st["compiled" if kernel == "numba" else "numpy_path"] == st["fast"], st
+
 def test_law_object_matches_reference_controls(flight):
     """FastFiniteHorizonSDRE.control == FiniteHorizonSDRE.control (eq. 32), τ past t_f clamped alike."""
     ref = FiniteHorizonSDRE(Q, R_LAW, S, state_scale=SCALE)
