@@ -4,8 +4,9 @@ Run: ``OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/bench_loop.py [--
 [--laws baseline,sdre]``
 
 Every figure is a ratio of two CPU times (``time.process_time``) taken in this run, each the minimum
-over ``--repeats`` repetitions; the repetitions of the closed loop and of the bare reference are
-interleaved, so a load change on the shared machine hits both alike.
+over ``--repeats`` repetitions; each repetition runs every timed figure once, in an order rotated from one
+repetition to the next, so a load change on the shared machine hits all alike and no figure always runs in
+the same place.
 
 - (b) ``fly()`` of the c182 engine-out landing (5000 ft → 45 kft) with a law, divided by bare JSBSim
   flying the same flight: an untimed run records every property write of the plant with its step;
@@ -305,22 +306,27 @@ def main(argv=None) -> int:
           f"load={os.getloadavg()[0]:.2f}")
     print(f"{'figure':58s} {'ratio':>8s}  detail")
     for controller in args.laws.split(","):
-        *_, (writes, law_log), probe_rec = closed_loop_once(controller, record=True)
-        loop = bare = held = floor_state = floor_law = math.inf
-        pairs = []  # (loop, bare, law) of each repetition: adjacent in time, so a load change hits both
-        floor_pairs = []  # (bare, + state(), + state() and the law) of each repetition
-        for _ in range(reps):
-            cpu, steps, law_s, outcome, _, probe = closed_loop_once(controller)
-            if cpu < loop:
-                loop, law = cpu, law_s
-            cpu_bare, probe_bare = bare_replay_once(controller, writes, steps)
-            bare = min(bare, cpu_bare)
-            pairs.append((cpu, cpu_bare, law_s))
-            held = min(held, bare_held_once(steps, controller))
-            f_state, _ = floor_once(controller, writes, steps, law_log, False)
-            f_law, same_commands = floor_once(controller, writes, steps, law_log, True)
-            floor_state, floor_law = min(floor_state, f_state), min(floor_law, f_law)
-            floor_pairs.append((cpu_bare, f_state, f_law))
+        _, steps, _, _, (writes, law_log), probe_rec = closed_loop_once(controller, record=True)
+        # each repetition times all five, their order rotated by one from one repetition to the next, so
+        # that no figure always runs in the same place (right after the closed loop, say)
+        runs = {"loop": lambda: closed_loop_once(controller),
+                "bare": lambda: bare_replay_once(controller, writes, steps),
+                "held": lambda: (bare_held_once(steps, controller),),
+                "floor_state": lambda: floor_once(controller, writes, steps, law_log, False),
+                "floor_law": lambda: floor_once(controller, writes, steps, law_log, True)}
+        order = list(runs)
+        got = {k: [] for k in order}
+        for r in range(reps):
+            for k in order[r % len(order):] + order[:r % len(order)]:
+                got[k].append(runs[k]())
+        loop, _, law, outcome, _, probe = min(got["loop"])
+        bare, probe_bare = min(got["bare"])
+        held = min(got["held"])[0]
+        floor_state, floor_law = min(got["floor_state"])[0], min(got["floor_law"])[0]
+        same_commands = all(same for _, same in got["floor_law"])
+        # (loop, bare, law) and (bare, + state(), + state() and the law) of each repetition: close in time
+        pairs = [(c[0], b[0], c[2]) for c, b in zip(got["loop"], got["bare"])]
+        floor_pairs = [(b[0], f[0], g[0]) for b, f, g in zip(got["bare"], got["floor_state"], got["floor_law"])]
         same = "replay = same flight" if probe_bare == probe == probe_rec else "REPLAY DIFFERS"
         med = statistics.median(c / b for c, b, _ in pairs)
         med_share = statistics.median((c - b - w) / b for c, b, w in pairs)
