@@ -136,7 +136,7 @@ def replay_cpu(plant, writes, steps: int) -> float:
     run = plant._fdm.run
     gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
     t0 = time.process_time()
-    for pending, n in blocks:
+    for _k, pending, n in blocks:
         for f, v in pending:
             f(v)
         for _ in range(n):
@@ -152,17 +152,17 @@ def _probe(plant) -> tuple[float, ...]:
     return tuple(r[k]() for k in ("t", "n", "e", "hagl", "vt", "theta", "phi", "q"))
 
 
-def replay_schedule(plant, writes, steps):
-    """[(writes before this block, steps in the block)]: property writes grouped by the step they precede."""
+def replay_schedule(plant, writes, steps, starts=()):
+    """[(first step, writes before it, steps in the block)]: property writes grouped by the step they precede;
+    a block also begins at each step of ``starts`` (:func:`floor_once`: the law's steps)."""
     nodes = {name: getattr(plant, name) for name in _WRITERS}  # the plant's bound set_double_value
-    blocks, k, pending = [], 0, []
+    schedule = {0: []}
     for step, name, v in writes:
-        if step != k:
-            blocks.append((pending, step - k))
-            pending, k = [], step
-        pending.append((nodes[name], v))
-    blocks.append((pending, steps - k))
-    return blocks
+        schedule.setdefault(step, []).append((nodes[name], v))
+    for k in starts:
+        schedule.setdefault(k, [])
+    marks = sorted(schedule) + [steps]
+    return [(k, schedule[k], marks[i + 1] - k) for i, k in enumerate(marks[:-1])]
 
 
 def bare_replay_once(controller: str, writes, steps: int):
@@ -175,10 +175,11 @@ def bare_replay_once(controller: str, writes, steps: int):
     return cpu, probe
 
 
-def floor_once(controller: str, writes, steps: int, law_log, with_law: bool):
+def floor_once(controller: str, writes, steps: int, law_log, with_law: bool, probe_rec):
     """CPU s of the bare replay of the recorded flight plus, before the writes of each step at which the
     recorded flight's law ran (``law_log``: (step, elevator command)), ``state()`` and, ``with_law``, the
     law's ``update`` on that state; and whether the law gave the recorded commands (None without the law).
+    ``probe_rec``: the recorded flight's end state, which the replay must reach.
 
     The floor of (a): what the law and its one state read cost where the loop calls them, with none of
     the loop's other work around them (the replay writes the controls the loop resolved)."""
@@ -187,14 +188,7 @@ def floor_once(controller: str, writes, steps: int, law_log, with_law: bool):
     law = make_law(s, plant)
     law.reset(plant.state(), LandingTarget(s.downrange_ft, s.field_elevation_ft))
     at = dict(law_log)  # law step → its recorded elevator command
-    schedule = {}  # step → the writes before it (the nodes' bound setters), law steps included
-    nodes = {name: getattr(plant, name) for name in _WRITERS}
-    for step, name, v in writes:
-        schedule.setdefault(step, []).append((nodes[name], v))
-    for k in at:
-        schedule.setdefault(k, [])
-    marks = sorted(schedule) + [steps]
-    blocks = [(k, k in at, schedule[k], marks[i + 1] - k) for i, k in enumerate(marks[:-1])]
+    blocks = [(k, k in at, pending, n) for k, pending, n in replay_schedule(plant, writes, steps, at)]
     run, read_state, update = plant._fdm.run, plant.state, law.update
     commands = []
     with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
@@ -212,22 +206,11 @@ def floor_once(controller: str, writes, steps: int, law_log, with_law: bool):
                 run()
         cpu = time.process_time() - t0
     plant._steps = steps
-    same = _probe(plant) == _probe_of_record(controller, writes, steps)
+    same = _probe(plant) == probe_rec
     plant.close()
     if not same:
         raise RuntimeError("floor replay flew another flight")
     return cpu, (commands == [e for _, e in sorted(at.items())]) if with_law else None
-
-
-_PROBES: dict = {}
-
-
-def _probe_of_record(controller, writes, steps):
-    """The end state of a plain replay of ``writes`` (cached per controller)."""
-    key = (controller, steps, len(writes))
-    if key not in _PROBES:
-        _PROBES[key] = bare_replay_once(controller, writes, steps)[1]
-    return _PROBES[key]
 
 
 def bare_held_once(steps: int, controller: str = "baseline") -> float:
@@ -312,8 +295,8 @@ def main(argv=None) -> int:
         runs = {"loop": lambda: closed_loop_once(controller),
                 "bare": lambda: bare_replay_once(controller, writes, steps),
                 "held": lambda: (bare_held_once(steps, controller),),
-                "floor_state": lambda: floor_once(controller, writes, steps, law_log, False),
-                "floor_law": lambda: floor_once(controller, writes, steps, law_log, True)}
+                "floor_state": lambda: floor_once(controller, writes, steps, law_log, False, probe_rec),
+                "floor_law": lambda: floor_once(controller, writes, steps, law_log, True, probe_rec)}
         order = list(runs)
         got = {k: [] for k in order}
         for r in range(reps):

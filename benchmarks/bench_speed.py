@@ -259,13 +259,12 @@ def main(argv=None) -> int:
 
     # the floor of (a): the registered law and its state read alone on the bare replay (bench_loop.floor_once)
     if "sdre" in LAWS:
-        *_, (writes, law_log), _probe = bench_loop.closed_loop_once("sdre", record=True)
-        steps = bench_loop.closed_loop_once("sdre")[1]
+        _, steps, _, _, (writes, law_log), probe = bench_loop.closed_loop_once("sdre", record=True)
         bare_f = floor_s = floor_l = math.inf
         for _ in range(reps):
             bare_f = min(bare_f, bench_loop.bare_replay_once("sdre", writes, steps)[0])
-            floor_s = min(floor_s, bench_loop.floor_once("sdre", writes, steps, law_log, False)[0])
-            cpu, same = bench_loop.floor_once("sdre", writes, steps, law_log, True)
+            floor_s = min(floor_s, bench_loop.floor_once("sdre", writes, steps, law_log, False, probe)[0])
+            cpu, same = bench_loop.floor_once("sdre", writes, steps, law_log, True, probe)
             floor_l = min(floor_l, cpu)
         row("(a) floor: bare replay + state() + the 'sdre' law's update / bare", floor_l / bare_f,
             f"{steps} steps (-> 50 kft), {len(law_log)} law steps; state() {(floor_s - bare_f) / len(law_log) * 1e6:.1f} us, "
