@@ -35,13 +35,18 @@ try:
     # observer_exact_step's cached code inlines _sdre_kernel.expm: recompile it when that changes
     _numba_cache.drop_stale(__file__, str(Path(__file__).with_name("_sdre_kernel.py")))
     COMPILED = True
-    _jit = njit(cache=True, error_model="numpy")
+    # allocation-free kernels run without numba's reference counting (guidance/_sdre_kernel.py explains),
+    # the few that allocate with it
+    _jit = njit(cache=True, error_model="numpy", _nrt=False)
+    _jit_alloc = njit(cache=True, error_model="numpy")
     from guidance._sdre_kernel import expm as _expm  # the observer step's e^A (Al-Mohy & Higham 2009)
 except ImportError:  # pragma: no cover - numba is a dependency; the Python path is the same code
     COMPILED = False
 
     def _jit(fn):
         return fn
+
+    _jit_alloc = _jit
 
 # model_params() layout
 (_CD0, _CDA, _CL0, _CLA, _CLDE, _CM0, _CMA, _CMQ, _CMDE, _S, _CBAR, _M, _IYY, _G, _KL, _KQ, _RHO0, _H,
@@ -124,7 +129,7 @@ def _F(p, x, de, f, b):
     return ok
 
 
-@_jit
+@_jit_alloc
 def dd_sdc(p, x, x_ref, scale, de, rel_step, A):
     """Fill A with the divided-difference SDC of F = f + B δe about x_ref (guidance.sdc.divided_difference_sdc).
 
@@ -244,7 +249,7 @@ def polar_gamma_mean(pp, r, U_lo, U_hi, num):
     return total / num
 
 
-@_jit
+@_jit_alloc
 def observer_augmented(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt):
     """``Aug dt`` of the observer's exact step (guidance.observer.ModifiedStateObserver._augmented, scalar Γ).
 
@@ -282,7 +287,7 @@ def observer_augmented_to(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, dt, A):
             A[i, j] *= dt
 
 
-@_jit
+@_jit_alloc
 def observer_exact_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
     """Fill z with the observer's exact step (guidance.observer.ModifiedStateObserver.step_exact, scalar Γ):
     z = [e^{Aug dt} (z0, 1)]_{:N} (:func:`observer_augmented`). False if z is not finite."""

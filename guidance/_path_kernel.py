@@ -46,12 +46,17 @@ try:
     _numba_cache.drop_stale(__file__, *(str(Path(__file__).with_name(f)) for f in ("_law_kernel.py", "_sdre_kernel.py")))
 
     COMPILED = _lk.COMPILED
-    _jit = njit(cache=True, error_model="numpy")
+    # allocation-free kernels run without numba's reference counting (guidance/_sdre_kernel.py explains),
+    # the few that allocate with it
+    _jit = njit(cache=True, error_model="numpy", _nrt=False)
+    _jit_alloc = njit(cache=True, error_model="numpy")
 except ImportError:  # pragma: no cover - numba is a dependency; without it the law runs its Python update
     COMPILED = False
 
     def _jit(fn):
         return fn
+
+    _jit_alloc = _jit
 
 #: :func:`update` status: committed; or nothing done, run the Python update for this step
 OK, NEEDS_PYTHON = 0, 1
@@ -222,7 +227,7 @@ _brentq_glide = _brentq_for(_glide_residual)
 OBSERVER_SERIES_NORM_MAX = 0.5
 
 
-@_jit
+@_jit_alloc
 def observer_series_step(T, rows, gam, P_rows, K2, phi, x, f_plus_Bu, z0, dt, z):
     """:func:`observer_series_step_in` with its own scratch."""
     N = T.shape[0] - 1
@@ -492,11 +497,13 @@ def update(inp, kc, st, w_main, w_flare, out, work, iwork):
     if not tau >= cst[C_TAU_MIN]:  # FiniteHorizonSDRE.riccati clamps it and counts: the Python update
         return NEEDS_PYTHON
     B = bx.reshape(5, 1)
-    status, P_out, _Pss, _E, _Acl, P_new, iters, _c = _sk.step_in(
+    status, iters, _c = _sk.step_in(
         work[W_STEP:], iwork, A, B, T_scale, Rz_inv, sd[0], sd[1], w[0], w[1], True, sd[2], sd[3], tau,
         True, cst[C_COND_MAX], cst[C_NEWTON_RTOL], cst[C_ALE_RTOL], int(cst[C_MAX_NEWTON]))
     if status != 0:  # the fast step would fall back to scipy: the Python update does that
         return NEEDS_PYTHON
+    step_W = work[W_STEP:W_STEP + _sk._NW * 25].reshape(_sk._NW, 5, 5)  # step_in's work matrices
+    P_out, P_new = step_W[_sk.OUT_P], step_W[_sk.OUT_PSS_SCALED]
     u_fb = 0.0
     for j in range(5):
         k_j = 0.0

@@ -48,13 +48,28 @@ import math
 import numpy as np
 from numba import njit
 
-#: internal helpers: no CPython entry point (less to compile), IEEE division (no exception branches)
-_helper = njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
+# Reference counting. Every kernel that allocates nothing is compiled without numba's runtime (NRT,
+# ``_nrt=False``): numba then emits no reference counting of arrays — with it, each array argument or
+# view passed to a compiled helper cost an atomic increment and decrement through a non-inlined call,
+# 22 % of the whole compiled law update in the profile (``benchmarks/profile_law.py --mode kernel``).
+# Two rules keep that sound (``tests/test_sdre_fast.py::test_unrefcounted_kernels_return_no_arrays``
+# checks the first): a kernel without NRT returns no arrays (an NRT caller would release a reference
+# it never got; from Python, numba would box the parent array instead of a view), and it calls only
+# kernels without NRT. The few functions that allocate (``_alloc``: the convenience forms ``expm``,
+# ``lu_factor``, ``step`` … for Python callers and tests) keep the runtime and call into the rest.
+#: internal helpers: no CPython entry point (less to compile), IEEE division (no exception branches), no NRT
+_helper = njit(cache=True, error_model="numpy", no_cpython_wrapper=True, _nrt=False)
+#: public kernels that allocate nothing (callable from Python), no NRT
+_kernel = njit(cache=True, error_model="numpy", _nrt=False)
+#: public functions that allocate their results (with numba's runtime)
+_alloc = njit(cache=True, error_model="numpy")
+#: internal helpers that allocate (with numba's runtime)
+_alloc_helper = njit(cache=True, error_model="numpy", no_cpython_wrapper=True)
 #: loop bodies written once over their dimensions and inlined (numba IR) where called: a helper calls its
 #: body with literal dimensions for the sizes of the SDRE step (5 states, 15 Lyapunov unknowns), which LLVM
 #: then unrolls — a 5×5 product 2.4× faster — and with the run-time ones otherwise; the same operations in
 #: the same order either way (bit-identical results)
-_body = njit(cache=True, error_model="numpy", no_cpython_wrapper=True, inline="always")
+_body = njit(cache=True, error_model="numpy", no_cpython_wrapper=True, inline="always", _nrt=False)
 
 #: step() status codes → the fall-back reason :mod:`guidance.sdre_fast` records.
 STATUS = {
@@ -141,7 +156,7 @@ def _norm1(A):
 @_helper
 def _fro(A):
     s = 0.0
-    for x in A.ravel():
+    for x in A.flat:
         s += x * x
     return math.sqrt(s)
 
@@ -153,13 +168,6 @@ def _sym_to(A, S):
     for i in range(n):
         for j in range(n):
             S[i, j] = 0.5 * (A[i, j] + A[j, i])
-
-
-@_helper
-def _sym(A):
-    S = np.empty(A.shape)
-    _sym_to(A, S)
-    return S
 
 
 @_helper
@@ -190,23 +198,30 @@ def _comb_to(A8, A6, A4, A2, c8, c6, c4, c2, c0, Z):
 
 
 @_helper
+def _fill(A, value):
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            A[i, j] = value
+
+
+@_helper
 def _absmax(A):
     best = 0.0
-    for x in A.ravel():
+    for x in A.flat:
         best = max(best, abs(x))
     return best
 
 
 @_helper
 def _all_finite(A):
-    for x in A.ravel():
+    for x in A.flat:
         if not math.isfinite(x):
             return False
     return True
 
 
 # ------------------------------------------------------------------------------ LU with partial pivoting
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lu_factor(M):
     """LU with partial pivoting of square ``M`` (as LAPACK dgetrf): returns (LU, piv, ok).
 
@@ -256,7 +271,7 @@ def _lu_factor_body(LU, piv, N):
     return ok
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lu_solve(LU, piv, b):
     """Solve ``M x = b`` from :func:`lu_factor`'s factors (P M = L U: x ← P b, L y = x, U x = y)."""
     x = b.copy()
@@ -294,7 +309,7 @@ def _lu_solve_body(LU, piv, x, N):
         x[i] = s / LU[i, i]
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lu_solve_t(LU, piv, b):
     """Solve ``Mᵀ x = b`` from the same factors (Mᵀ = Uᵀ Lᵀ P: Uᵀ y = b, Lᵀ z = y, x = Pᵀ z)."""
     x = b.copy()
@@ -330,7 +345,7 @@ def _lu_solve_t_body(LU, piv, x, N):
             x[k], x[p] = x[p], x[k]
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def kron_sum(F):
     """``L = I⊗F + F⊗I`` (n²×n²): ``L[(i,a),(j,b)] = δ_ij F_ab + F_ij δ_ab``."""
     n = F.shape[0]
@@ -356,14 +371,14 @@ def _vech_index_to(idx):
             k += 1
 
 
-@_helper
+@_alloc_helper
 def _vech_index(n):
     idx = np.empty((n, n), dtype=np.int64)
     _vech_index_to(idx)
     return idx
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lyap_sym_factor(F, trans):
     """LU factors of the Lyapunov operator on symmetric matrices: ``X ↦ F X + X Fᵀ`` (``trans``:
     ``Fᵀ X + X F``) in the n(n+1)/2 unknowns of X — for n = 5 a 15×15 system instead of the 25×25
@@ -400,7 +415,7 @@ def lyap_sym_factor_to(F, trans, idx, M, piv):
     return lu_factor_in_place(M, piv)
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lyap_sym_solve(LU, piv, idx, C):
     """The symmetric X with (operator of :func:`lyap_sym_factor`)(X) = C, for symmetric C (its upper
     triangle is read)."""
@@ -422,7 +437,7 @@ def lyap_sym_solve_to(LU, piv, idx, C, b, X):
             X[i, j] = b[idx[i, j]]
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def lyap_sym_solve_other(LU, piv, idx, C):
     """From the factors of one of the two operators of :func:`lyap_sym_factor`, the symmetric X of the
     *other* one (factors of ``X ↦ Fᵀ X + X F`` → solves ``F X + X Fᵀ = C``, and the reverse).
@@ -480,13 +495,25 @@ def _rotation(a_pp, a_qq, a_pq):
     return c, t * c
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def eig_sym(M):
-    """Eigenvalues w and orthonormal eigenvectors V (columns) of symmetric M: cyclic Jacobi
-    (Golub & Van Loan Algorithm 8.5.3), threshold |a_pq| ≤ ε·sqrt(|a_pp a_qq|) (Demmel & Veselić)."""
+    """Eigenvalues w and orthonormal eigenvectors V (columns) of symmetric M (:func:`eig_sym_to`)."""
     n = M.shape[0]
-    A = _sym(M)
-    V = np.eye(n)
+    w, V = np.empty(n), np.empty((n, n))
+    eig_sym_to(M, np.empty((n, n)), V, w)
+    return w, V
+
+
+@_helper
+def eig_sym_to(M, A, V, w):
+    """w ← eigenvalues, V ← orthonormal eigenvectors (columns) of symmetric M, A (n×n) scratch: cyclic
+    Jacobi (Golub & Van Loan Algorithm 8.5.3), threshold |a_pq| ≤ ε·sqrt(|a_pp a_qq|) (Demmel & Veselić)."""
+    n = M.shape[0]
+    _sym_to(M, A)
+    for i in range(n):
+        for j in range(n):
+            V[i, j] = 0.0
+        V[i, i] = 1.0
     for _sweep in range(60):
         rotated = False
         for p in range(n - 1):
@@ -508,17 +535,27 @@ def eig_sym(M):
                 A[p, q] = A[q, p] = 0.0
         if not rotated:
             break
-    w = np.empty(n)
     for i in range(n):
         w[i] = A[i, i]
-    return w, V
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def singular_values(M):
-    """Singular values of square M: one-sided Jacobi (Hestenes; Demmel & Veselić 1992), unsorted."""
+    """Singular values of square M, unsorted (:func:`singular_values_to`)."""
     n = M.shape[0]
-    U = M.copy()
+    sv = np.empty(n)
+    singular_values_to(M, np.empty((n, n)), sv)
+    return sv
+
+
+@_helper
+def singular_values_to(M, U, sv):
+    """sv ← singular values of square M, unsorted, U (n×n) scratch: one-sided Jacobi (Hestenes; Demmel &
+    Veselić 1992)."""
+    n = M.shape[0]
+    for i in range(n):
+        for j in range(n):
+            U[i, j] = M[i, j]
     for _sweep in range(60):
         rotated = False
         for p in range(n - 1):
@@ -537,13 +574,23 @@ def singular_values(M):
                     U[k, p], U[k, q] = c * ukp - s * ukq, s * ukp + c * ukq
         if not rotated:
             break
-    sv = np.empty(n)
     for j in range(n):
         s2 = 0.0
         for k in range(n):
             s2 += U[k, j] * U[k, j]
         sv[j] = math.sqrt(s2)
-    return sv
+
+
+@_helper
+def _cond_of_values(v):
+    """max(v) / min(v) as ``v.max() / v.min() if v.min() > 0 else inf`` gives it (NaN in v: inf)."""
+    lo = hi = v[0]
+    for x in v:
+        if math.isnan(x):
+            return math.inf
+        lo = min(lo, x)
+        hi = max(hi, x)
+    return hi / lo if lo > 0.0 else math.inf
 
 
 # ------------------------------------------------------------ expm (Higham 2005 / Al-Mohy & Higham 2009)
@@ -639,7 +686,7 @@ def _pade_choice(A, A2, A4, A6, absA, T, v, w):
 EXPM_WORK = 12
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def expm(A):
     """Matrix exponential e^A of a square float64 matrix: scaling and squaring, Padé [m/m].
 
@@ -755,19 +802,20 @@ def _inv_checked(M, cond_max, Minv, W, piv, col):
         I[i, i] = 1.0
     _solve_mat_to(M, I, Minv, W[1], piv, col)  # an exactly zero pivot gives non-finite entries
     if not _all_finite(Minv):
-        _lin_to(0.0, I, 0.0, I, Minv)
+        _fill(Minv, 0.0)
         return math.inf
     c = _fro(M) * _fro(Minv)
     if c <= cond_max:
         return c
-    w, _V = eig_sym(M)  # (allocates; rare: the bound settles almost every step)
+    w = col  # rare: the bound settles almost every step
+    eig_sym_to(M, W[0], W[1], w)
     lo, hi = abs(w[0]), abs(w[0])
     for x in w:
         lo = min(lo, abs(x))
         hi = max(hi, abs(x))
     c = hi / lo if lo > 0.0 else math.inf
     if not c <= cond_max:
-        _lin_to(0.0, I, 0.0, I, Minv)
+        _fill(Minv, 0.0)
     return c
 
 
@@ -778,9 +826,12 @@ def _inv_checked(M, cond_max, Minv, W, piv, col):
 _FH_WORK = 6  # _finite_horizon's own
 _INV_WORK = 2  # _inv_checked's
 _NW = _FH + _FH_WORK + _INV_WORK + EXPM_WORK
+#: where :func:`step_in` leaves its results among its work matrices ``buf[:_NW n²].reshape(_NW, n, n)``: P (eq. 31) and
+#: P_ss (eq. 27) unscaled, E (eq. 28) unscaled, A_cl and P_ss in the scaled coordinates
+OUT_P, OUT_PSS, OUT_E, OUT_ACL, OUT_PSS_SCALED = _P_OUT, _PSS_OUT, _E_OUT, _ACL, _P
 
 
-@njit(cache=True, error_model="numpy")
+@_alloc
 def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, negative, cond_max,
          newton_rtol, ale_rtol, max_newton):
     """One finite-horizon SDRE solve in the scaled coordinates of :func:`guidance.sdre.finite_horizon_riccati`.
@@ -796,12 +847,16 @@ def step(A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, 
     Every intermediate lives in one work buffer allocated here (the returned matrices are views of
     it), so a step allocates twice instead of ≈ 110 times; :func:`step_in` takes the buffers.
     """
-    n_float, n_int = step_work_size(A.shape[0], B.shape[1])
-    return step_in(np.empty(n_float), np.empty(n_int, dtype=np.int64), A, B, T, Rinv, Qz, Sz, P_warm, P_prev,
-                   extrapolate, back, E_back, tau, negative, cond_max, newton_rtol, ale_rtol, max_newton)
+    n = A.shape[0]
+    n_float, n_int = step_work_size(n, B.shape[1])
+    buf = np.empty(n_float)
+    status, iters, c = step_in(buf, np.empty(n_int, dtype=np.int64), A, B, T, Rinv, Qz, Sz, P_warm, P_prev,
+                               extrapolate, back, E_back, tau, negative, cond_max, newton_rtol, ale_rtol, max_newton)
+    W = buf[:_NW * n * n].reshape(_NW, n, n)  # step_in's work matrices, its results among them
+    return status, W[OUT_P], W[OUT_PSS], W[OUT_E], W[OUT_ACL], W[OUT_PSS_SCALED], iters, c
 
 
-@njit(cache=True)
+@_kernel
 def step_work_size(n, m):
     """(float64, int64) buffer lengths :func:`step_in` takes for n states and m controls."""
     k = n * (n + 1) // 2
@@ -811,8 +866,11 @@ def step_work_size(n, m):
 @_helper
 def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back, E_back, tau, negative, cond_max,
             newton_rtol, ale_rtol, max_newton):
-    """:func:`step` in the caller's work buffers (lengths :func:`step_work_size`; the returned matrices
-    are views of ``buf``, valid until it is used again): no allocation."""
+    """:func:`step` in the caller's work buffers (lengths :func:`step_work_size`): no allocation. Returns
+    ``(status, newton_iterations, cond)``; the matrices :func:`step` returns are left in
+    ``buf[:_NW n²].reshape(_NW, n, n)`` at ``OUT_P``, ``OUT_PSS``, ``OUT_E``, ``OUT_ACL``,
+    ``OUT_PSS_SCALED`` (valid until the buffer is used again; for a status other than 0 not to be used).
+    It returns no array itself: it runs without numba's reference counting (see the top of this file)."""
     n = A.shape[0]
     mB = B.shape[1]
     m = n * (n + 1) // 2
@@ -839,7 +897,7 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
                 P[i, j] = P_warm[i, j]
             Pz[i, j] = E[i, j] = A_cl[i, j] = 0.0
     if not (_all_finite(A) and _all_finite(B) and math.isfinite(tau)):
-        return 1, Pz, P, E, A_cl, P, iters, c
+        return 1, iters, c
     for i in range(n):
         for j in range(n):
             Az[i, j] = A[i, j] * T[j] / T[i]  # T⁻¹ A T
@@ -908,7 +966,7 @@ def step_in(buf, ints, A, B, T, Rinv, Qz, Sz, P_warm, P_prev, extrapolate, back,
             P_out[i, j] = Pz[i, j] * back[i, j]
             Pss_out[i, j] = P[i, j] * back[i, j]
             E_out[i, j] = E[i, j] * E_back[i, j]
-    return status, P_out, Pss_out, E_out, A_cl, P, iters, c
+    return status, iters, c
 
 
 @_helper
@@ -950,8 +1008,9 @@ def _finite_horizon(A_cl, E, P, Sz, tau, negative, cond_max, Delta, W, piv, cols
     for i in range(n):
         for j in range(n):
             inner[i, j] = (1.0 if i == j else 0.0) - T3[i, j]
-    sv = singular_values(inner)
-    c = sv.max() / sv.min() if sv.min() > 0.0 else math.inf
+    sv = col  # (free until the solve below)
+    singular_values_to(inner, T0, sv)
+    c = _cond_of_values(sv)
     if not c <= cond_max:
         return 9, c
     _mm_to(D_f, M, T2)

@@ -7,6 +7,7 @@ flight to 0 at touchdown. References: :func:`guidance.sdre.finite_horizon_riccat
 ``solve_continuous_are``/``solve_continuous_lyapunov``/``expm``), and the DRE (17) itself.
 """
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -305,6 +306,46 @@ def test_kernel_linear_algebra_against_numpy():
     np.testing.assert_allclose((V * w) @ V.T, M, atol=1e-13 * np.abs(M).max())
     sv = np.sort(k.singular_values(X))[::-1]
     np.testing.assert_allclose(sv, np.linalg.svd(X, compute_uv=False), rtol=1e-13)
+
+
+@needs_numba
+@pytest.mark.slow  # compiles every kernel afresh (≈ 45–65 s CPU)
+def test_unrefcounted_kernels_return_no_arrays(tmp_path):
+    """The kernels compiled without numba's reference counting (``_nrt=False``, guidance/_sdre_kernel.py)
+    return no arrays: a caller that counts references would release one it never got (a use after free),
+    and from Python numba would hand back the parent array instead of a view. Checked on every signature
+    they are compiled for by the law's warm-ups — in a fresh interpreter with an empty numba cache, since a
+    kernel loaded from the cache does not compile (nor list) the kernels it calls."""
+    code = """
+from numba import types
+from numba.core.registry import CPUDispatcher
+from guidance import _law_kernel, _path_kernel, _sdre_kernel, sdre_fast
+sdre_fast.warm_up()
+_path_kernel.warm_up()
+def arrays_in(ty):
+    return isinstance(ty, types.Array) or (isinstance(ty, types.BaseTuple) and any(map(arrays_in, ty.types)))
+unref, bad, n = set(), [], 0
+for mod in (_sdre_kernel, _law_kernel, _path_kernel):
+    for name, d in vars(mod).items():
+        if isinstance(d, CPUDispatcher) and d.py_func.__module__ == mod.__name__ and d.targetoptions.get("_nrt") is False:
+            unref.add(name)
+            for cres in d.overloads.values():
+                n += 1
+                if arrays_in(cres.signature.return_type):
+                    bad.append((mod.__name__, name, str(cres.signature)))
+import json
+print(json.dumps([n, sorted(unref), bad]))
+"""
+    root = Path(__file__).resolve().parents[1]
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=900, env=env)
+    assert out.returncode == 0, out.stderr[-2000:]
+    n, unref, bad = json.loads(out.stdout.strip().splitlines()[-1])
+    # the hot path's kernels run without the runtime, the allocating conveniences with it
+    assert {"update", "step_in", "expm_to", "observer_series_step_in", "dd_sdc_in", "glide_U", "_mm_to"} <= set(unref)
+    assert not set(unref) & {"step", "expm", "lu_factor", "eig_sym", "singular_values", "dd_sdc"}
+    assert n >= 30, n  # the update and what it calls were compiled here
+    assert bad == []
 
 
 @needs_numba

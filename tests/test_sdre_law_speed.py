@@ -411,10 +411,13 @@ def test_compiled_update_hands_a_failing_riccati_step_to_python():
 
 @needs_compiled
 def test_compiled_update_allocates_nothing():
-    """The compiled update works in the law's buffers: numba's runtime allocates nothing during an update but
-    one box per array argument (the Python-to-numba call), and the Riccati step called from Python its two
-    work buffers. Counted by numba's own allocation statistics (NUMBA_NRT_STATS, a fresh interpreter) over the
-    first 300 updates of a replayed flight; ≈ 140 allocations per update before issue 9's buffers."""
+    """The compiled update works in the law's buffers and without numba's runtime: nothing is allocated for
+    an update, not even the boxes of its array arguments (the runtime's own, which a kernel compiled with it
+    makes at the Python-to-numba call); the Riccati step called from Python, which keeps the runtime,
+    allocates its two work buffers besides its arguments' boxes. Counted by numba's own allocation
+    statistics (NUMBA_NRT_STATS, a fresh interpreter) over the first 300 updates of a replayed flight;
+    ≈ 140 allocations per update before issue 9's buffers, 8 (the boxes) before the update ran without
+    the runtime."""
     import subprocess
     import sys
 
@@ -437,7 +440,7 @@ def counted(*args):
     a0 = rtsys.get_allocation_stats().alloc
     status = kernel_update(*args)
     calls.append(status)
-    extra.append(rtsys.get_allocation_stats().alloc - a0 - sum(isinstance(a, np.ndarray) for a in args))
+    extra.append(rtsys.get_allocation_stats().alloc - a0)
     return status
 pk.update = counted
 law = SDREPathLaw(sdre_config("c182"))
@@ -460,5 +463,5 @@ print(len(ok), max(ok), min(ok), step_extra)
     assert out.returncode == 0, out.stderr[-2000:]
     n_ok, most, least, step_extra = map(int, out.stdout.split()[-4:])
     assert n_ok >= 290  # the compiled update ran (all but the cold starts)
-    assert most == least == 0  # nothing allocated inside an update
+    assert most == least == 0  # nothing allocated for an update, argument boxes included
     assert step_extra == 2
