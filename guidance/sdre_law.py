@@ -38,7 +38,7 @@ from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import _law_kernel as _lk
 from guidance import _path_kernel as _pk
 from guidance.approach import ApproachPlan, FlapConfig, plan_approach
-from guidance.base import Command, LawFailure
+from guidance.base import Command, LawFailure, make_command
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
 from guidance.sdc import PaperISDC
 from guidance.sdre import VARIANTS, SDRESolveError
@@ -414,6 +414,7 @@ class SDREPathLaw(_SDREReporting):
         self._p = _lk.model_params(self._model)
         self.plan = None
         self._internals: dict = {}
+        self._out_values: list | None = None  # the compiled update's outputs, internals() names them
         self._stats: dict = {}
 
     # -- planning --------------------------------------------------------------------------
@@ -459,6 +460,7 @@ class SDREPathLaw(_SDREReporting):
         self._sink_i = 0.0
         self._flap_cmd = None
         self._flaps_pending = plan.config.flaps_deg > 0
+        self._internals, self._out_values = {}, None
         self._E_gate = c.flare_height_ft + plan.U_app_fps ** 2 / (2.0 * self._model.aircraft.g_fps2)  # at the gate
         self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0,
                        "plan_flaps_deg": float(plan.config.flaps_deg), "plan_x_gate_ft": plan.x_gate_ft,
@@ -551,6 +553,10 @@ class SDREPathLaw(_SDREReporting):
         return self._z
 
     # -- the law ---------------------------------------------------------------------------
+    def internals(self) -> dict[str, float]:
+        o = self._out_values  # after a compiled update: its outputs, in _INTERNALS order
+        return dict(self._internals) if o is None else dict(zip(_INTERNALS, o))
+
     def update(self, t_s: float, state: AircraftState) -> Command:
         if self._flaps_pending:
             self._flaps(state)
@@ -639,9 +645,8 @@ class SDREPathLaw(_SDREReporting):
                                 state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm)),
                       kc, self._st, w_m, w_f, out, self._work, self._iwork):
             return None
-        o = out.tolist()
-        self._internals = dict(zip(_INTERNALS, o))
-        return Command(elevator_deg=o[_pk.OUT_ELEVATOR_DEG], flaps_deg=self._flap_cmd)
+        o = self._out_values = out.tolist()  # internals() names them (the loop asks once per update)
+        return make_command(o[_pk.OUT_ELEVATOR_DEG], None, None, self._flap_cmd)
 
     # -- the Python update (the reference; every step without numba) ------------------------
     def _update_python(self, t_s: float, state: AircraftState) -> Command:
@@ -738,6 +743,7 @@ class SDREPathLaw(_SDREReporting):
             # RuntimeError: brentq did not converge (not seen; a recorded failure, not a crash)
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
         u = self._clip_and_hold(t_s, x, de_r + u_fb + u_ad)
+        self._out_values = None
         self._internals = {
             "tau_s": float(tau),
             "gamma_c_deg": 0.0 if math.isnan(gamma_c) else gamma_c * RAD_TO_DEG,

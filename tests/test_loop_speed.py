@@ -112,6 +112,26 @@ def test_make_state_is_the_dataclass():
         make_state(*values[:-1])  # a field missing is refused as by the dataclass
 
 
+def test_make_command_is_the_dataclass():
+    from guidance.base import Command, LawFailure, make_command
+
+    for args in ((1.5, None, None, 20.0), (-0.0, 0.3, None, None), (None, None, 120.0, None), ()):
+        a, b = make_command(*args), Command(*args)
+        assert type(a) is Command
+        assert a == b and hash(a) == hash(b) and repr(a) == repr(b)
+        assert dataclasses.astuple(a) == dataclasses.astuple(b)
+        assert pickle.loads(pickle.dumps(a)) == b
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            a.elevator_deg = 1.0
+    # refused as the dataclass refuses: a non-finite field, throttle and thrust together
+    for bad in ((math.nan,), (None, math.inf), (None, None, -math.inf), (None, None, None, math.nan),
+                (None, 0.5, 100.0)):
+        with pytest.raises(LawFailure):
+            Command(*bad)
+        with pytest.raises(LawFailure):
+            make_command(*bad)
+
+
 def _lateral_reference(hold_integral: float, g: LateralGains, dt_s, y, track_err, phi, p, r, beta, vg, on_ground):
     """LateralHold.command as first written, with min/max (returns the command and the new integral)."""
     chi_c_err = -math.atan2(y, g.lookahead_ft)
