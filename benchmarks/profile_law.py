@@ -9,7 +9,8 @@ Run (``perf`` from the distribution's linux-perf package; nothing here is needed
 ``perf`` names code in anonymous executable memory from ``/tmp/perf-<pid>.map`` (lines ``start size name``);
 this script writes that map for every function numba compiled for the law (the kernels of
 ``guidance._sdre_kernel``, ``_law_kernel``, ``_path_kernel`` and what they inline), so the report shows
-``_mm_to``, ``lu_factor_in_place``, ``glide_U``, ``NRT_incref`` … instead of hex addresses. The kernels are
+``_mm_to``, ``lu_factor_in_place``, ``glide_U``, ``NRT_incref`` (numba's reference counting, where a
+kernel still uses it) … instead of hex addresses. The kernels are
 compiled into a fresh numba cache directory (≈ 45 s CPU) because only freshly compiled code still carries
 its LLVM module, from which the names and addresses are read. ``--mode kernel`` profiles the law's compiled
 update alone, replayed warm on the recorded inputs of one flight; ``--mode flight`` (default) whole landings

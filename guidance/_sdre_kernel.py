@@ -24,9 +24,10 @@ Pieces (all on C-ordered float64 arrays):
   for n = 5), both from one LU;
   :func:`kron_sum`: the full ``L(F) = I⊗F + F⊗I`` (row-major vec: ``L vec(X) = vec(F X + X Fᵀ)``),
   kept as the tests' reference for the operator.
-- :func:`eig_sym`, :func:`singular_values`: cyclic Jacobi (two-sided for symmetric matrices,
-  one-sided for singular values), for the 2-norm condition numbers the reference checks (the
-  symmetric inversions first try the bound ‖M‖_F ‖M⁻¹‖_F, which settles almost every step).
+- :func:`eig_sym`, :func:`singular_values` (:func:`eig_sym_to`, :func:`singular_values_to`: in given
+  buffers): cyclic Jacobi (two-sided for symmetric matrices, one-sided for singular values), for the
+  2-norm condition numbers the reference checks (the symmetric inversions first try the bound
+  ‖M‖_F ‖M⁻¹‖_F, which settles almost every step).
 - :func:`step`: Newton–Kleinman on the ARE (27) from a warm start, the ALE (28), the inertia
   check, ``expm`` for (29) and the checked inversions of (30)/(31); returns a status code
   (``STATUS`` names them) instead of raising, so the caller can fall back to the reference.
