@@ -794,7 +794,7 @@ def _inv_checked(M, cond_max, Minv, W, piv, col):
     condition number is bounded by ‖M‖_F ‖M⁻¹‖_F, so only when that bound exceeds cond_max is cond₂
     itself computed (max |λ| / min |λ|, Jacobi). Returns cond; Minv is zeros when refused (cond >
     cond_max) or singular (cond inf); the cond returned with an accepted inverse may be the bound.
-    W: 2 n×n scratch matrices, piv (n), col (n)."""
+    W: 2 n×n scratch matrices, piv (n), col (n; the eigenvalues when cond₂ is computed)."""
     n = M.shape[0]
     I = W[0]
     for i in range(n):
