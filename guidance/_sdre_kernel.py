@@ -206,6 +206,14 @@ def _fill(A, value):
 
 
 @_helper
+def _eye_to(A):
+    """A ← I."""
+    _fill(A, 0.0)
+    for i in range(A.shape[0]):
+        A[i, i] = 1.0
+
+
+@_helper
 def _absmax(A):
     best = 0.0
     for x in A.flat:
@@ -511,10 +519,7 @@ def eig_sym_to(M, A, V, w):
     Jacobi (Golub & Van Loan Algorithm 8.5.3), threshold |a_pq| ≤ ε·sqrt(|a_pp a_qq|) (Demmel & Veselić)."""
     n = M.shape[0]
     _sym_to(M, A)
-    for i in range(n):
-        for j in range(n):
-            V[i, j] = 0.0
-        V[i, i] = 1.0
+    _eye_to(V)
     for _sweep in range(60):
         rotated = False
         for p in range(n - 1):
@@ -795,12 +800,8 @@ def _inv_checked(M, cond_max, Minv, W, piv, col):
     itself computed (max |λ| / min |λ|, Jacobi). Returns cond; Minv is zeros when refused (cond >
     cond_max) or singular (cond inf); the cond returned with an accepted inverse may be the bound.
     W: 2 n×n scratch matrices, piv (n), col (n; the eigenvalues when cond₂ is computed)."""
-    n = M.shape[0]
     I = W[0]
-    for i in range(n):
-        for j in range(n):
-            I[i, j] = 0.0
-        I[i, i] = 1.0
+    _eye_to(I)
     _solve_mat_to(M, I, Minv, W[1], piv, col)  # an exactly zero pivot gives non-finite entries
     if not _all_finite(Minv):
         _fill(Minv, 0.0)

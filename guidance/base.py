@@ -24,11 +24,10 @@ and writes nothing into the plant.
 from __future__ import annotations
 
 import math
-import dataclasses
 from dataclasses import dataclass
 from typing import Protocol
 
-from landing.state import AircraftState, LandingTarget
+from landing.state import AircraftState, LandingTarget, fast_constructor
 
 
 class LawFailure(RuntimeError):
@@ -63,27 +62,10 @@ class Command:
             raise LawFailure("command sets both throttle_norm and thrust_lbf")
 
 
-class _CommandBuilder:
-    """Mutable twin of :class:`Command` (the same slots in the same order), used only by :func:`make_command`
-    (the trick of :func:`landing.state.make_state`: slot stores, then the class is assigned)."""
-
-    __slots__ = tuple(f.name for f in dataclasses.fields(Command))
-
-
-_new = object.__new__
-_check_command = Command.__post_init__
-
-
-def make_command(elevator_deg: float | None = None, throttle_norm: float | None = None,
-                 thrust_lbf: float | None = None, flaps_deg: float | None = None) -> Command:
-    """``Command(...)`` at under half the cost, for a law's hot path (it runs at every update): the same
-    frozen object, refused by the same check (:class:`LawFailure` for a non-finite value or for throttle
-    and thrust both set). A frozen dataclass stores each field through ``object.__setattr__``."""
-    c = _new(_CommandBuilder)
-    c.elevator_deg, c.throttle_norm, c.thrust_lbf, c.flaps_deg = elevator_deg, throttle_norm, thrust_lbf, flaps_deg
-    c.__class__ = Command
-    _check_command(c)
-    return c
+make_command = fast_constructor(Command, "make_command")
+make_command.__doc__ = """``Command(...)`` at under half the cost, for a law's hot path (it runs at every update): the
+    same frozen object, refused by the same check (:class:`LawFailure` for a non-finite value or for throttle
+    and thrust both set); :func:`landing.state.fast_constructor`."""
 
 
 class LongitudinalLaw(Protocol):

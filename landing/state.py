@@ -10,7 +10,7 @@ Sign conventions: body axes x forward, z down; α, θ, γ positive nose/path up;
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import MISSING, dataclass, fields
 from operator import attrgetter
 
 
@@ -83,30 +83,39 @@ _FLOAT_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState) if 
 _float_values = attrgetter(*_FLOAT_FIELDS)
 
 
-class _StateBuilder:
-    """Mutable twin of :class:`AircraftState`: the same slots in the same order, nothing else.
+def fast_constructor(cls, name: str):
+    """``cls(...)`` for a frozen, slotted dataclass at a fraction of the cost, for the hot path: a function
+    ``name`` with the parameters of the dataclass's ``__init__`` (the same names, order and defaults) that
+    builds the very same frozen object (equal, same hash, same repr) and runs its ``__post_init__`` check.
 
-    Used only by :func:`make_state`. A frozen dataclass's ``__init__`` stores each field through
-    ``object.__setattr__`` (≈ 0.2–0.3 µs a field here, ~8 µs for the 30 fields); plain slot
-    stores are several times cheaper. Python allows ``__class__`` assignment between classes with
-    the same slot layout, so the finished object is an ordinary frozen :class:`AircraftState`.
+    A frozen dataclass's ``__init__`` stores each field through ``object.__setattr__`` (≈ 0.2–0.3 µs a
+    field here, ~8 µs for AircraftState's 30); plain slot stores on a mutable twin (the same slots in the
+    same order, nothing else) are several times cheaper, and Python allows ``__class__`` assignment between
+    classes with the same slot layout. The source is generated from the dataclass's own field names (so it
+    cannot fall out of step with the fields), the way dataclasses generates ``__init__``.
     """
+    fs = fields(cls)
+    if any(f.default_factory is not MISSING for f in fs):
+        raise TypeError(f"{cls.__name__}: fields with a default_factory are not supported")
+    names = tuple(f.name for f in fs)
+    if tuple(getattr(cls, "__slots__", ())) != names:
+        raise TypeError(f"{cls.__name__}: a slotted dataclass (slots=True) is needed")
+    twin = type(f"_{cls.__name__}Builder", (), {"__slots__": names, "__doc__": f"Mutable twin of {cls.__name__}."})
+    params = ", ".join(f.name if f.default is MISSING else f"{f.name}=_default_{f.name}" for f in fs)
+    source = (f"def {name}({params}):\n"
+              + "    _obj = _new(_twin)\n"
+              + "".join(f"    _obj.{n} = {n}\n" for n in names)
+              + "    _obj.__class__ = _cls\n"
+              + ("    _post_init(_obj)\n" if hasattr(cls, "__post_init__") else "")
+              + "    return _obj\n")
+    namespace = {"__name__": __name__, "_new": object.__new__, "_twin": twin, "_cls": cls,
+                 "_post_init": getattr(cls, "__post_init__", None),
+                 **{f"_default_{f.name}": f.default for f in fs if f.default is not MISSING}}
+    exec(source, namespace)  # source built from the dataclass's own field names only
+    return namespace[name]
 
-    __slots__ = STATE_COLUMNS
 
-
-# make_state, one positional parameter per field, generated from STATE_COLUMNS the way dataclasses
-# generates AircraftState's own __init__ (so it cannot fall out of step with the fields): it makes the
-# twin, stores every slot and gives the object its class, in one call.
-_make_source = ("def make_state(" + ", ".join(STATE_COLUMNS) + "):\n"
-                + "    state = _new(_StateBuilder)\n"
-                + "".join(f"    state.{name} = {name}\n" for name in STATE_COLUMNS)
-                + "    state.__class__ = AircraftState\n"
-                + "    return state\n")
-_make_namespace: dict = {"__name__": __name__, "_new": object.__new__, "_StateBuilder": _StateBuilder,
-                         "AircraftState": AircraftState}
-exec(_make_source, _make_namespace)  # source built from the dataclass's own field names only
-make_state = _make_namespace["make_state"]
+make_state = fast_constructor(AircraftState, "make_state")
 make_state.__doc__ = """``AircraftState(*values)`` (positional, in STATE_COLUMNS order) at a fraction of the cost:
     the same frozen object (equal, same hash, same repr), built as its mutable twin and then given its
     class. For the plants' hot path; anywhere else call ``AircraftState(...)``."""
