@@ -60,6 +60,8 @@ class TimedLaw:
         self.name, self.rate_hz = law.name, law.rate_hz
         self._plant = plant  # given: each update's plant step and elevator command are logged (untimed runs)
         self.log: list[tuple[int, float | None]] = []
+        if getattr(law, "internals_names", None) is not None:  # the loop's fixed-internals path, as for the law
+            self.internals_names, self.internals_values = law.internals_names, law.internals_values
 
     def reset(self, state, target):
         self.cpu_s = 0.0

@@ -110,20 +110,20 @@ def fly_all(built) -> None:
 def recorded_updates():
     """The compiled update's arguments at each of its committed calls in one landing (copies, before the call)."""
     calls = []
-    update = _path_kernel.update
+    update = _path_kernel.update_from  # (the law's entry: its inputs as numbers, then the arrays)
 
     def record(*args):
-        before = tuple(a.copy() for a in args)
+        before = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
         status = update(*args)
         if status == _path_kernel.OK:
             calls.append(before)
         return status
 
-    _path_kernel.update = record
+    _path_kernel.update_from = record
     try:
         fly_all(flights(1))
     finally:
-        _path_kernel.update = update
+        _path_kernel.update_from = update
     return calls
 
 
@@ -146,12 +146,12 @@ def main(argv=None) -> int:
             fly_all(work)
     else:
         calls = recorded_updates()
-        update = _path_kernel.update
+        update = _path_kernel.update_from
 
         def go():
             for _ in range(args.flights):
                 for a in calls:
-                    update(*(x.copy() for x in a))
+                    update(*(x.copy() if isinstance(x, np.ndarray) else x for x in a))
     n = write_perf_map(compiled_functions(), Path(f"/tmp/perf-{os.getpid()}.map"))
     gc.collect()  # the compile's garbage (LLVM modules …) freed before perf attaches,
     gc.freeze()  # and what exists now left out of the cyclic collector's passes during the profile

@@ -7,7 +7,8 @@ floating-point order where a root finder's iterates depend on them:
   :class:`guidance.sdc.PaperISDC` (Paper I eqs 37–54; x = [U ft/s, α rad, q rad/s, h ft, θ rad]).
 - :func:`dd_sdc`: :func:`guidance.sdc.divided_difference_sdc` of ``F(x) = f(x) + B(x) δe``.
 - :func:`glide_U`: :func:`guidance.sdc.glide_at_alpha` (U, θ, δe of the learned glide at α;
-  Paper I eqs 37, 39, 40 at q = 0 plus the observer's Ê).
+  Paper I eqs 37, 39, 40 at q = 0 plus the observer's Ê); :func:`glide_speed`: its U alone, for the
+  root search on U.
 - :func:`polar_gamma`, :func:`polar_gamma_mean`: :meth:`guidance.approach.GlidePolar.gamma_rad`
   with the density ρ(h) computed once by the caller, and the mean of it over an even speed grid.
 - :func:`observer_exact_step`: :meth:`guidance.observer.ModifiedStateObserver.step_exact` (Paper I
@@ -185,12 +186,9 @@ def _glide_parts(p, c, cm, alpha, ca, sa, CD, E_U, E_a, E_q, U):
 
 
 @_jit
-def glide_U(p, r, alpha, E_U, E_a, E_q, iterations):
-    """(U, θ, δe) of the learned glide at α (guidance.sdc.glide_at_alpha with ρ = r given); U = NaN for None.
-
-    U solves (cU²X + E_U)² + (cU²Z − E_αU)² = g² by Newton (forward-difference slope, step 1e-4 U) from
-    the E = 0 closed form U = sqrt(g / (c·hypot(X, Z))) (guidance.sdc._glide_at_alpha).
-    """
+def _glide_newton(p, r, alpha, E_U, E_a, E_q, iterations):
+    """:func:`glide_U`'s Newton iteration: (U, c, cm, cos α, sin α, C_D) with U = NaN where glide_U has no
+    glide; the other five are the terms glide_U's final evaluation reuses."""
     nan = math.nan
     S, g = p[_S], p[_G]
     c = r * S / (2.0 * p[_M])
@@ -208,31 +206,52 @@ def glide_U(p, r, alpha, E_U, E_a, E_q, iterations):
     converged = False
     for _ in range(iterations):
         if not 10.0 < U < 1000.0:
-            return nan, nan, nan
+            return nan, c, cm, ca, sa, CD
         _de, s, k = _glide_parts(p, c, cm, alpha, ca, sa, CD, E_U, E_a, E_q, U)
         F = s * s + k * k - g * g
         dU = 1e-4 * U
         _de2, s2, k2 = _glide_parts(p, c, cm, alpha, ca, sa, CD, E_U, E_a, E_q, U + dU)
         dF = (s2 * s2 + k2 * k2 - g * g - F) / dU
         if dF == 0.0 or not math.isfinite(dF):
-            return nan, nan, nan
+            return nan, c, cm, ca, sa, CD
         step = F / dF
         U -= step
         if abs(step) < 1e-9 * U:
             converged = True
             break
     if not converged or not 10.0 < U < 1000.0:
-        return nan, nan, nan
+        return nan, c, cm, ca, sa, CD
+    return U, c, cm, ca, sa, CD
+
+
+@_jit
+def glide_U(p, r, alpha, E_U, E_a, E_q, iterations):
+    """(U, θ, δe) of the learned glide at α (guidance.sdc.glide_at_alpha with ρ = r given); U = NaN for None.
+
+    U solves (cU²X + E_U)² + (cU²Z − E_αU)² = g² by Newton (forward-difference slope, step 1e-4 U) from
+    the E = 0 closed form U = sqrt(g / (c·hypot(X, Z))) (guidance.sdc._glide_at_alpha).
+    """
+    U, c, cm, ca, sa, CD = _glide_newton(p, r, alpha, E_U, E_a, E_q, iterations)
+    if math.isnan(U):
+        return math.nan, math.nan, math.nan
     de, s, k = _glide_parts(p, c, cm, alpha, ca, sa, CD, E_U, E_a, E_q, U)
     return U, math.atan2(s, k), de
+
+
+@_jit
+def glide_speed(p, r, alpha, E_U, E_a, E_q, iterations):
+    """:func:`glide_U`'s U alone (the same number), without the θ and δe a root search on U does not use."""
+    return _glide_newton(p, r, alpha, E_U, E_a, E_q, iterations)[0]
 
 
 @_jit
 def polar_gamma(pp, r, U):
     """GlidePolar.gamma_rad at density r (= ρ(h) of the polar's aircraft): L = W cos γ fixed point, 6 passes."""
     qS = 0.5 * r * U * U * pp[1]
-    gamma = 0.0
-    for _ in range(6):
+    # the first pass from γ = 0, where cos γ = 1 exactly: pp[0] · 1 / qS is pp[0] / qS, bit for bit
+    CL = pp[0] / qS
+    gamma = -math.atan((pp[2] + pp[3] * (CL - pp[4]) ** 2) / CL)
+    for _ in range(5):
         CL = pp[0] * math.cos(gamma) / qS
         gamma = -math.atan((pp[2] + pp[3] * (CL - pp[4]) ** 2) / CL)
     return gamma

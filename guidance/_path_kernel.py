@@ -129,19 +129,20 @@ _RTOL = 4.0 * 2.220446049250313e-16  # scipy.optimize's default and smallest rto
 
 # ------------------------------------------------------------------------------ root finding
 def _brentq_for(f):
-    """``brentq(args, xa, xb, xtol, rtol, maxiter)`` → (status, root) of ``f(x, args)`` on [xa, xb], compiled
-    for one f: scipy.optimize.brentq's algorithm (brentq.c).
+    """``brentq(args, xa, xb, fa, fb, xtol, rtol, maxiter)`` → (status, root) of ``f(x, args)`` on [xa, xb],
+    compiled for one f: scipy.optimize.brentq's algorithm (brentq.c). ``fa``, ``fb``: f(xa), f(xb), which
+    the caller has evaluated already to test the bracket (scipy's brentq evaluates them again; f is
+    deterministic, so the iterates and the root are the same).
 
     status 0: converged; 1: a function value was NaN (scipy raises ValueError); 2: no sign change
     (scipy raises ValueError); 3: not converged in ``maxiter`` iterations (scipy raises RuntimeError).
     """
 
     @_jit
-    def brentq(args, xa, xb, xtol, rtol, maxiter):
+    def brentq(args, xa, xb, fa, fb, xtol, rtol, maxiter):
         xpre, xcur = xa, xb
         xblk = fblk = spre = scur = 0.0
-        fpre = f(xpre, args)
-        fcur = f(xcur, args)
+        fpre, fcur = fa, fb
         if math.isnan(fpre) or math.isnan(fcur):
             return 1, 0.0
         if fpre == 0.0:
@@ -212,9 +213,12 @@ def _glide_at(mp, r, w, adapt, a):
 
 @_jit
 def _glide_residual(a, args):
-    """U(α) − U_r of the learned glide (SDREPathLaw._reference's fn); args = (mp, ρ, w, adapt, U_r)."""
+    """U(α) − U_r of the learned glide (SDREPathLaw._reference's fn); args = (mp, ρ, w, adapt, U_r). U is
+    :func:`_glide_at`'s, from :func:`guidance._law_kernel.glide_speed` (without the θ, δe it discards)."""
     mp, r, w, adapt, U_r = args
-    return _glide_at(mp, r, w, adapt, a)[0] - U_r
+    if adapt:
+        return _lk.glide_speed(mp, r, a, w[5] + w[6] * a, w[7] + w[8] * a, w[10] + w[11] * a, 30) - U_r
+    return _lk.glide_speed(mp, r, a, 0.0, 0.0, 0.0, 30) - U_r
 
 
 _brentq_polar = _brentq_for(_polar_residual)
@@ -434,7 +438,7 @@ def update(inp, kc, st, w_main, w_flare, out, work, iwork):
         elif g_hi >= 0.0:
             U_c = U_hi
         else:
-            st, U_c = _brentq_polar((pp, rho_p, gamma_c), U_lo, U_hi, 1e-3, _RTOL, 100)
+            st, U_c = _brentq_polar((pp, rho_p, gamma_c), U_lo, U_hi, g_lo, g_hi, 1e-3, _RTOL, 100)
             if st:
                 return NEEDS_PYTHON
         # the (learned) equilibrium glide at U_c (SDREPathLaw._reference / _alpha_where)
@@ -447,7 +451,7 @@ def update(inp, kc, st, w_main, w_flare, out, work, iwork):
             if flo * fhi > 0:
                 a = lo if abs(flo) < abs(fhi) else hi
             else:
-                st, a = _brentq_glide(args, lo, hi, 1e-8, _RTOL, 100)
+                st, a = _brentq_glide(args, lo, hi, flo, fhi, 1e-8, _RTOL, 100)
                 if st:
                     return NEEDS_PYTHON
         r_U, r_th, r_de = _glide_at(mp, rho, z_new, adapt, a) if found else (math.nan, 0.0, 0.0)
@@ -566,6 +570,17 @@ def update(inp, kc, st, w_main, w_flare, out, work, iwork):
     return OK
 
 
+@_jit
+def update_from(t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, warm_main, warm_flare,
+                inp, kc, st, w_main, w_flare, out, work, iwork):
+    """:func:`update` with its inputs given as numbers (``IN_*`` order), written into ``inp`` (IN_SIZE) here,
+    so that the caller builds no input array at every update."""
+    inp[IN_T], inp[IN_U], inp[IN_ALPHA], inp[IN_Q], inp[IN_H], inp[IN_THETA] = t, U, alpha, q, h, theta
+    inp[IN_HW], inp[IN_X], inp[IN_GS], inp[IN_SINK], inp[IN_FLAPS_PENDING] = hw, X, gs, sink, flaps_pending
+    inp[IN_WARM_MAIN], inp[IN_WARM_FLARE] = warm_main, warm_flare
+    return update(inp, kc, st, w_main, w_flare, out, work, iwork)
+
+
 def warm_up() -> None:
     """Load (first time on a machine and checkout: compile, ≈ 20 s) :func:`update` and what it calls.
 
@@ -578,3 +593,5 @@ def warm_up() -> None:
     w = np.zeros((3, 5, 5))
     update(inp, np.zeros(K_SIZE), np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE),
            np.empty(IW_SIZE, dtype=np.int64))
+    update_from(0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 1.0, 0.0, inp, np.zeros(K_SIZE),
+                np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE), np.empty(IW_SIZE, dtype=np.int64))

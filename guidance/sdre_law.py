@@ -332,6 +332,7 @@ _NO_W = np.zeros((3, 5, 5))  # a solver's warm start before it has one (the comp
 _INTERNALS = ("tau_s", "gamma_c_deg", "U_ref_fps", "theta_ref_deg", "elevator_ref_deg", "elevator_ad_deg",
               "sink_cmd_fps", "energy_ft", "alpha_ref_deg", "E_U_hat_fps2", "E_alpha_hat_radps", "E_q_hat_radps2",
               "phase")
+_N_INTERNALS = len(_INTERNALS)
 
 
 class SDREPathLaw(_SDREReporting):
@@ -397,6 +398,7 @@ class SDREPathLaw(_SDREReporting):
         self._zobs = self._st[_pk.S_ZOBS:_pk.S_ZOBS + _pk.N_Z]
         self._counts = self._st[_pk.S_COUNTS:_pk.S_COUNTS + _pk.N_SIZE]
         self._out = np.zeros(_pk.OUT_SIZE)
+        self._inp = np.empty(_pk.IN_SIZE)  # the compiled update's inputs (written by _pk.update_from)
         self._work = np.empty(_pk.W_SIZE)  # the compiled update's scratch
         self._iwork = np.empty(_pk.IW_SIZE, dtype=np.int64)
         self.rate_hz = c.rate_hz
@@ -553,9 +555,20 @@ class SDREPathLaw(_SDREReporting):
         return self._z
 
     # -- the law ---------------------------------------------------------------------------
+    #: the names of internals() in the order of internals_values() (guidance.base: the loop's rows of floats)
+    internals_names = _INTERNALS
+
     def internals(self) -> dict[str, float]:
         o = self._out_values  # after a compiled update: its outputs, in _INTERNALS order
         return dict(self._internals) if o is None else dict(zip(_INTERNALS, o))
+
+    def internals_values(self) -> list[float]:
+        """internals()' values in ``internals_names`` order (NaN before the first update)."""
+        o = self._out_values  # (the compiled outputs: _INTERNALS, then the elevator command)
+        if o is None:
+            d = self._internals
+            return [d.get(k, math.nan) for k in _INTERNALS]
+        return o[:_N_INTERNALS]
 
     def update(self, t_s: float, state: AircraftState) -> Command:
         if self._flaps_pending:
@@ -640,10 +653,10 @@ class SDREPathLaw(_SDREReporting):
                 return None
         kc, w_m, w_f, flare_warm = f
         out = self._out
-        if _pk.update(np.array((t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft,
-                                state.theta_rad, state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps,
-                                state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm)),
-                      kc, self._st, w_m, w_f, out, self._work, self._iwork):
+        if _pk.update_from(t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft,
+                           state.theta_rad, state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps,
+                           state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm,
+                           self._inp, kc, self._st, w_m, w_f, out, self._work, self._iwork):
             return None
         o = self._out_values = out.tolist()  # internals() names them (the loop asks once per update)
         return make_command(o[_pk.OUT_ELEVATOR_DEG], None, None, self._flap_cmd)

@@ -21,7 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from array import array
-from operator import attrgetter, methodcaller
+from itertools import chain
+from operator import attrgetter, itemgetter, methodcaller
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,12 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     advance, read_state, command_plant = plant.advance, plant.state, plant.command
     update, internals_of, observe_flight = law.update, law.internals, judge.observe_flight
     add_row, add_internals, add_cmd_row = rows.extend, internals_rows.append, cmd_rows.extend
+    # a law with fixed internals (guidance.base): its values a row of floats, flat like the state rows
+    internals_names = getattr(law, "internals_names", None)
+    if internals_names is not None:
+        internals_names = tuple(internals_names)
+        internals_rows = array("d")
+        internals_of, add_internals = law.internals_values, internals_rows.extend
     while True:
         if not touched and step % law_every == 0:
             row = _state_row(state)
@@ -120,7 +127,8 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             cmd_row = _command_row(command, cmd_row)
             add_cmd_row(cmd_row)
             if sinks:
-                _call(sinks, "on_step", state, command, internals)
+                _call(sinks, "on_step", state, command,
+                      internals if internals_names is None else dict(zip(internals_names, internals)))
         if step >= n_max:
             timed_out = True
             break
@@ -154,15 +162,17 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             if done:
                 break
 
-    return _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks)
+    return _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks,
+                   internals_names)
 
 
-def _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks) -> FlightResult:
+def _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks,
+            internals_names=None) -> FlightResult:
     report = judge.report(state, timed_out=timed_out)
     for ev in _touchdown_events(report):
         events.append(ev)
         _call(sinks, "on_event", *ev)
-    history = _history(rows, internals_rows, cmd_rows)
+    history = _history(rows, internals_rows, cmd_rows, internals_names)
     result = FlightResult(history=history, touchdown=report, law_stats=dict(law.stats()),
                           plant_stats=dict(plant.stats()), events=tuple(events))
     _call(sinks, "on_end", result)
@@ -187,9 +197,11 @@ def _touchdown_events(report: TouchdownReport) -> list[tuple[float, str]]:
     return [(t, f"TD {report.outcome} {report.sink_rate_fps:.1f}fps {report.downrange_error_ft:+.0f}ft"[:50])]
 
 
-def _history(rows, internals_rows, cmd_rows) -> dict[str, np.ndarray]:
+def _history(rows, internals_rows, cmd_rows, internals_names=None) -> dict[str, np.ndarray]:
     """The flight history's columns from :func:`fly`'s flat state and command rows and its internals rows
-    (each state and command column a view of one 2-D array of its rows, each law column an array)."""
+    (each state and command column a view of one 2-D array of its rows, each law column an array).
+    ``internals_names``: the law's fixed internals (guidance.base), whose rows are then flat floats too
+    (``internals_rows`` an ``array('d')``); otherwise ``internals_rows`` is a list of dicts."""
     hist: dict[str, np.ndarray] = {}
     if rows:
         arr = np.frombuffer(rows, dtype=float).reshape(-1, len(STATE_COLUMNS))
@@ -198,10 +210,27 @@ def _history(rows, internals_rows, cmd_rows) -> dict[str, np.ndarray]:
         carr = np.frombuffer(cmd_rows, dtype=float).reshape(-1, len(COMMAND_COLUMNS))
         for j, name in enumerate(COMMAND_COLUMNS):
             hist[name] = carr[:, j]
-        # a key missing from a row (a law that reports it only in some phases) is NaN there
-        for k in sorted(set().union(*internals_rows)):
-            hist[f"law_{k}"] = np.fromiter(map(methodcaller("get", k, math.nan), internals_rows), dtype=float,
-                                           count=len(internals_rows))
+        if internals_names is not None:
+            if len(internals_rows) != len(arr) * len(internals_names):
+                raise ValueError(f"the law's internals_values() gave {len(internals_rows)} values for {len(arr)} "
+                                 f"updates of {len(internals_names)} internals_names")
+            table = np.frombuffer(internals_rows, dtype=float).reshape(-1, len(internals_names))
+            for j in sorted(range(len(internals_names)), key=internals_names.__getitem__):  # (the dict path's order)
+                hist[f"law_{internals_names[j]}"] = table[:, j]
+            return hist
+        keys = sorted(set().union(*internals_rows))
+        if keys and min(map(len, internals_rows)) == len(keys):  # (no row holds a key outside keys)
+            # every row has every key (the common case): one C call a row, all rows' values into one array
+            values = map(itemgetter(*keys), internals_rows)  # a tuple a row (the value itself for one key)
+            table = np.fromiter(chain.from_iterable(values) if len(keys) > 1 else values, dtype=float,
+                                count=len(internals_rows) * len(keys)).reshape(-1, len(keys))
+            for j, k in enumerate(keys):
+                hist[f"law_{k}"] = table[:, j]
+        else:
+            # a key missing from a row (a law that reports it only in some phases) is NaN there
+            for k in keys:
+                hist[f"law_{k}"] = np.fromiter(map(methodcaller("get", k, math.nan), internals_rows), dtype=float,
+                                               count=len(internals_rows))
     else:
         for name in STATE_COLUMNS + COMMAND_COLUMNS:
             hist[name] = np.empty(0)

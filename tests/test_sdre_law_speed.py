@@ -259,7 +259,8 @@ def test_compiled_brentq_is_scipys():
             for U_c in (160.0, 175.0, 190.0, 205.0):  # brackets on the front side (faster is steeper)
                 g_c = lk.polar_gamma(pp, r, U_c)
                 lo, hi = U_c - 8.0, U_c + 15.0
-                st, U = pk._brentq_polar((pp, r, g_c), lo, hi, 1e-3, rtol, 100)
+                f_lo, f_hi = lk.polar_gamma(pp, r, lo) - g_c, lk.polar_gamma(pp, r, hi) - g_c
+                st, U = pk._brentq_polar((pp, r, g_c), lo, hi, f_lo, f_hi, 1e-3, rtol, 100)
                 assert st == 0 and U == brentq(lambda u: lk.polar_gamma(pp, r, u) - g_c, lo, hi, xtol=1e-3)
                 n += 1
     m = _models()[0]
@@ -270,20 +271,30 @@ def test_compiled_brentq_is_scipys():
         for U_r in (110.0, 140.0, 190.0):
             r = float(m._rho(1200.0))
             args = (mp, r, w, adapt, U_r)
-            st, a = pk._brentq_glide(args, -0.08, 0.3, 1e-8, rtol, 100)
+            for al in np.linspace(-0.08, 0.3, 9):  # the residual's U is glide_U's, bit for bit
+                assert pk._glide_residual(al, args) == pk._glide_at(mp, r, w, adapt, al)[0] - U_r or (
+                    np.isnan(pk._glide_residual(al, args)) and np.isnan(pk._glide_at(mp, r, w, adapt, al)[0]))
+            f_lo, f_hi = pk._glide_residual(-0.08, args), pk._glide_residual(0.3, args)
+            st, a = pk._brentq_glide(args, -0.08, 0.3, f_lo, f_hi, 1e-8, rtol, 100)
             assert st == 0 and a == brentq(lambda al: pk._glide_residual(al, args), -0.08, 0.3, xtol=1e-8)
             n += 1
     assert n == 38  # 4 flap polars × 2 heights × 4 speeds, 2 × 3 glides
     from numba import njit
 
     f = pk._brentq_for(njit(_cubic))
+
+    def ends(c, a, b):  # f at the bracket's ends, which the caller hands over
+        return a, b, _cubic(a, (c,)), _cubic(b, (c,))
+
     for c in (0.1, 0.5, 2.0, 7.5):
-        assert f((c,), -3.0, 4.0, 1e-12, rtol, 100) == (0, brentq(lambda x: _cubic(x, (c,)), -3.0, 4.0))
-    assert f((0.5,), 3.0, 4.0, 1e-12, rtol, 100)[0] == 2  # same sign at both ends: scipy raises ValueError
-    assert f((0.5,), -3.0, 4.0, 1e-12, rtol, 1)[0] == 3  # not converged: scipy raises RuntimeError
+        assert f((c,), *ends(c, -3.0, 4.0), 1e-12, rtol, 100) == (0, brentq(lambda x: _cubic(x, (c,)), -3.0, 4.0))
+    assert f((0.5,), *ends(0.5, 3.0, 4.0), 1e-12, rtol, 100)[0] == 2  # same sign at both ends: scipy raises ValueError
+    assert f((0.5,), *ends(0.5, -3.0, 4.0), 1e-12, rtol, 1)[0] == 3  # not converged: scipy raises RuntimeError
     with pytest.raises(RuntimeError):
         brentq(lambda x: _cubic(x, (0.5,)), -3.0, 4.0, maxiter=1)
-    assert pk._brentq_for(njit(_nan_above_one))((), -3.0, 4.0, 1e-12, rtol, 100)[0] == 1  # NaN met: ValueError in scipy
+    g = pk._brentq_for(njit(_nan_above_one))
+    assert g((), -3.0, 4.0, _nan_above_one(-3.0, ()), _nan_above_one(4.0, ()), 1e-12, rtol, 100)[0] == 1  # NaN met
+    assert g((), -3.0, 0.0, -5.0, math.nan, 1e-12, rtol, 100)[0] == 1  # a NaN end: ValueError in scipy
     with pytest.raises(ValueError, match="NaN"):
         brentq(lambda x: _nan_above_one(x, ()), -3.0, 4.0)
 
@@ -435,14 +446,14 @@ from guidance.sdre_law import SDREPathLaw
 from landing.sdre_setup import sdre_config
 from landing.state import LandingTarget
 extra, calls = [], []
-kernel_update = pk.update
+kernel_update = pk.update_from
 def counted(*args):
     a0 = rtsys.get_allocation_stats().alloc
     status = kernel_update(*args)
     calls.append(status)
     extra.append(rtsys.get_allocation_stats().alloc - a0)
     return status
-pk.update = counted
+pk.update_from = counted
 law = SDREPathLaw(sdre_config("c182"))
 law.reset(states[0], LandingTarget(float(d["target"][0]), float(d["target"][1])))
 for s in states[1:]:
