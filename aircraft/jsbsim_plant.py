@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from math import atan2
 from operator import itemgetter
 
 import jsbsim
 
 from aircraft import properties as P
 from aircraft.impairments import ControlSet, Impairment
-from aircraft.lateral import LateralHold
+from aircraft.lateral import LateralHold, lateral_update
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance.base import Command
 from landing.state import AircraftState, make_state
@@ -48,8 +47,6 @@ CONTACT_CHECK_HEIGHT_FT = 30.0
 MAX_CLOSING_SPEED_FPS = 2000.0
 _NO_CONTACT = (False, False, False)
 THRUST_KI_PER_LBF_S = 2.0e-3
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
 #: What :meth:`JSBSimPlant.state` reads (``_r`` names and the main wheels' heights), in this order: the
 #: state's inputs, then the rest of the lateral hold's (:data:`_LATERAL_READS`), so that a lateral update
 #: at the step of a state() can take its inputs from there.
@@ -309,6 +306,8 @@ class JSBSimPlant:
         self._reads_step = -1
         self._cos_h, self._sin_h = math.cos(self.heading_rad), math.sin(self.heading_rad)
         self._lateral_dt_s = self._lateral_every * self.dt_s
+        # the lateral hold's gains and integral as its compiled law takes them (the integral stays the hold's)
+        self._lateral_gains, self._lateral_state = self.lateral.gains.vector(), self.lateral._state
         self._hagl = self._r["hagl"]
         self._closing_per_step = self.dt_s * MAX_CLOSING_SPEED_FPS  # ft the CG can close on the ground in a step
         n = io.node
@@ -430,15 +429,11 @@ class JSBSimPlant:
             self._reads_step = -1
         else:
             n, e, vn, ve, phi, p, r, beta, vg = self._read_lateral()
-        ch, sh = self._cos_h, self._sin_h
-        # the track angle minus the heading, wrapped to [-pi, pi)
-        track_err = (atan2(ve, vn) - self.heading_rad + _PI) % _TWO_PI - _PI if vn * vn + ve * ve > 1.0 else 0.0
         if on_ground is None:
             on_ground = any(self.contacts())
-        # LateralHold.command(dt, crossrange_ft=, track_error_rad=, phi_rad=, p_radps=, r_radps=, beta_rad=,
-        # ground_speed_fps=, on_ground=), called positionally
-        ail, rud = self.lateral.command_positional(self._lateral_dt_s, -n * sh + e * ch, track_err, phi, p, r, beta,
-                                                   vg, on_ground)
+        # the crossrange and track error, then LateralHold's law, in one compiled call (aircraft.lateral)
+        ail, rud = lateral_update(self._lateral_dt_s, self.heading_rad, self._cos_h, self._sin_h, n, e, vn, ve, phi,
+                                  p, r, beta, vg, on_ground, self._lateral_gains, self._lateral_state)
         self._w_ail(ail)
         self._w_rud(rud)
 

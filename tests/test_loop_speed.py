@@ -151,6 +151,12 @@ def _lateral_reference(hold_integral: float, g: LateralGains, dt_s, y, track_err
     return (min(max(aileron, -1.0), 1.0), min(max(rudder, -1.0), 1.0)), hold_integral
 
 
+def _exact_bits(xs) -> bytes:
+    """Every value's exact bits (-0.0 distinct from 0.0), any NaN as the one NaN: the law is compiled, and a NaN's
+    sign is not kept by the compiler's arithmetic (LLVM leaves it unspecified), so NaN in is NaN out, either sign."""
+    return struct.pack(f"<{len(xs)}d", *(math.nan if math.isnan(x) else x for x in xs))
+
+
 _any = st.floats(allow_nan=True, allow_infinity=True, width=64)
 _moderate = st.floats(-1e4, 1e4)
 
@@ -165,7 +171,7 @@ def test_lateral_hold_is_the_min_max_law(y, track, phi, p, r, beta, vg, integral
     got = hold.command(0.05, crossrange_ft=y, track_error_rad=track, phi_rad=phi, p_radps=p, r_radps=r,
                        beta_rad=beta, ground_speed_fps=vg, on_ground=on_ground)
     want, want_integral = _lateral_reference(integral, hold.gains, 0.05, y, track, phi, p, r, beta, vg, on_ground)
-    pack = lambda xs: struct.pack("<3d", *xs)  # noqa: E731 - exact bits, NaN included
+    pack = _exact_bits
     assert pack((*got, hold._integral)) == pack((*want, want_integral))
 
 
@@ -221,3 +227,91 @@ def test_history_is_np_array_of_the_rows():
     assert hist["law_a"].tobytes() == np.array([1.0, 3.0, nan, nan, 5.0]).tobytes()
     assert hist["law_b"].tobytes() == np.array([2.0, nan, 4.0, nan, 6.0]).tobytes()
     assert sorted(hist) == sorted(STATE_COLUMNS + loop.COMMAND_COLUMNS + ("law_a", "law_b"))
+
+
+def test_history_of_rows_with_every_key_is_column_by_column_the_same():
+    """The fast path of _history (every internals row holds every key): the columns fromiter gives, bit for bit,
+    ints, NaN, -0.0 and numpy scalars included; one key alone too."""
+    rows = [{"tau_s": 1.0 + i, "phase": i % 3, "E": np.float64(-0.0 if i == 2 else 0.5 * i),
+             "x": math.nan if i == 1 else (math.inf if i == 3 else -1.5 * i)} for i in range(6)]
+    hist = loop._history(array("d", [0.0] * (len(STATE_COLUMNS) * 6)), rows, array("d", [0.0] * (4 * 6)))
+    for k in ("tau_s", "phase", "E", "x"):
+        want = np.fromiter((r[k] for r in rows), dtype=float, count=len(rows))
+        assert hist[f"law_{k}"].dtype == np.float64 and hist[f"law_{k}"].tobytes() == want.tobytes()
+    one = loop._history(array("d", [0.0] * len(STATE_COLUMNS) * 2), [{"a": 2}, {"a": 3.5}], array("d", [0.0] * 8))
+    assert one["law_a"].tobytes() == np.array([2.0, 3.5]).tobytes()
+
+
+class _DictInternals:
+    """A law seen through the plain protocol only (internals() dicts; no internals_names)."""
+
+    def __init__(self, law):
+        self.law, self.name, self.rate_hz = law, law.name, law.rate_hz
+        self.reset, self.update, self.internals, self.stats = law.reset, law.update, law.internals, law.stats
+
+
+class _Recorder:
+    def __init__(self):
+        self.steps = []
+
+    def on_step(self, state, command, internals):
+        self.steps.append((state.time_s, command.elevator_deg, internals))
+
+
+def test_fixed_internals_rows_make_the_same_flight_history():
+    """A law giving internals_names / internals_values (SDREPathLaw) is recorded as rows of floats; the
+    flight's history, and what a sink is handed at each step, are those of the dict protocol, bit for bit
+    (real JSBSim c182, engine out, 2000 ft to 18 kft, both flights from the same start)."""
+    from landing.judge import LIMITS
+    from landing.laws import make_law
+    from landing.run import build_plant
+    from landing.scenario import Scenario
+    from landing.state import LandingTarget
+
+    s = Scenario(aircraft="c182", impairments=("engine-out",), altitude_ft=2000.0, downrange_ft=18_000.0,
+                 controller="sdre")
+    results, sinks = [], []
+    for wrap in (False, True):
+        plant = build_plant(s)
+        law = make_law(s, plant)
+        assert tuple(law.internals_names) == tuple(sorted(law.internals_names, key=law.internals_names.index))
+        sink = _Recorder()
+        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+            results.append(loop.fly(plant, _DictInternals(law) if wrap else law,
+                                    LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
+                                    t_max_s=s.t_max_s, sinks=(sink,)))
+        sinks.append(sink.steps)
+        plant.close()
+    fixed, plain = results
+    assert fixed.outcome == plain.outcome == "landed"
+    assert sorted(fixed.history) == sorted(plain.history)
+    assert {f"law_{k}" for k in law.internals_names} <= set(fixed.history)
+    for k in plain.history:
+        assert fixed.history[k].dtype == plain.history[k].dtype == np.float64
+        assert fixed.history[k].tobytes() == plain.history[k].tobytes(), k
+    assert len(sinks[0]) == len(sinks[1]) > 100
+    for (t0, e0, d0), (t1, e1, d1) in zip(*sinks):
+        assert (t0, e0) == (t1, e1) and list(d0) == list(d1) and pickle.dumps(d0) == pickle.dumps(d1)
+
+
+@settings(max_examples=400, deadline=None)
+@given(n=st.one_of(_moderate, _any), e=st.one_of(_moderate, _any), vn=st.one_of(st.floats(-300, 300), _any),
+       ve=st.one_of(st.floats(-300, 300), _any), heading_deg=st.floats(0.0, 359.9), phi=st.floats(-2, 2),
+       p=st.floats(-5, 5), r=st.floats(-5, 5), beta=st.floats(-1, 1), vg=st.one_of(st.floats(0, 400), _any),
+       integral=st.floats(-0.3, 0.3), on_ground=st.booleans())
+def test_compiled_lateral_update_is_the_plants_python_update(n, e, vn, ve, heading_deg, phi, p, r, beta, vg, integral,
+                                                             on_ground):
+    """aircraft.lateral.lateral_update (the plant's 20 Hz call) against the plant's update as first written in
+    Python: crossrange and track error from the NED position and velocity, then the min/max law; exact bits."""
+    from aircraft.lateral import lateral_update
+
+    g = LateralGains()
+    h = heading_deg * DEG_TO_RAD
+    ch, sh = math.cos(h), math.sin(h)
+    track_err = (math.atan2(ve, vn) - h + math.pi) % (2.0 * math.pi) - math.pi if vn * vn + ve * ve > 1.0 else 0.0
+    want, want_integral = _lateral_reference(integral, g, 0.05, -n * sh + e * ch, track_err, phi, p, r, beta, vg,
+                                             on_ground)
+    state = np.array([integral])
+    got = lateral_update(0.05, h, ch, sh, n, e, vn, ve, phi, p, r, beta, vg, on_ground, g.vector(), state)
+    pack = _exact_bits
+    assert pack((*got, state[0])) == pack((*want, want_integral))

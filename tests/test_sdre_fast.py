@@ -311,21 +311,26 @@ def test_kernel_linear_algebra_against_numpy():
 @needs_numba
 @pytest.mark.slow  # compiles every kernel afresh (≈ 45–65 s CPU)
 def test_unrefcounted_kernels_return_no_arrays(tmp_path):
-    """The kernels compiled without numba's reference counting (``_nrt=False``, guidance/_sdre_kernel.py)
-    return no arrays: a caller that counts references would release one it never got (a use after free),
-    and from Python numba would hand back the parent array instead of a view. Checked on every signature
-    they are compiled for by the law's warm-ups — in a fresh interpreter with an empty numba cache, since a
-    kernel loaded from the cache does not compile (nor list) the kernels it calls."""
+    """The kernels compiled without numba's reference counting (``_nrt=False``, guidance/_sdre_kernel.py; the
+    plant's lateral hold, aircraft/lateral.py) return no arrays: a caller that counts references would release
+    one it never got (a use after free), and from Python numba would hand back the parent array instead of a
+    view. Checked on every signature they are compiled for by the law's warm-ups — in a fresh interpreter with
+    an empty numba cache, since a kernel loaded from the cache does not compile (nor list) the kernels it
+    calls."""
     code = """
 from numba import types
 from numba.core.registry import CPUDispatcher
+import numpy as np
+from aircraft import lateral
 from guidance import _law_kernel, _path_kernel, _sdre_kernel, sdre_fast
 sdre_fast.warm_up()
 _path_kernel.warm_up()
+lateral.lateral_update(0.05, 0.0, 1.0, 0.0, 0.0, 0.0, 200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 200.0, False,
+                       lateral.LateralGains().vector(), np.zeros(1))  # the plant's lateral hold
 def arrays_in(ty):
     return isinstance(ty, types.Array) or (isinstance(ty, types.BaseTuple) and any(map(arrays_in, ty.types)))
 unref, bad, n = set(), [], 0
-for mod in (_sdre_kernel, _law_kernel, _path_kernel):
+for mod in (_sdre_kernel, _law_kernel, _path_kernel, lateral):
     for name, d in vars(mod).items():
         if isinstance(d, CPUDispatcher) and d.py_func.__module__ == mod.__name__ and d.targetoptions.get("_nrt") is False:
             unref.add(name)
@@ -342,7 +347,8 @@ print(json.dumps([n, sorted(unref), bad]))
     assert out.returncode == 0, out.stderr[-2000:]
     n, unref, bad = json.loads(out.stdout.strip().splitlines()[-1])
     # the hot path's kernels run without the runtime, the allocating conveniences with it
-    assert {"update", "step_in", "expm_to", "observer_series_step_in", "dd_sdc_in", "glide_U", "_mm_to"} <= set(unref)
+    assert {"update", "step_in", "expm_to", "observer_series_step_in", "dd_sdc_in", "glide_U", "glide_speed", "_mm_to",
+            "lateral_update", "lateral_command"} <= set(unref)
     assert not set(unref) & {"step", "expm", "lu_factor", "eig_sym", "singular_values", "dd_sdc"}
     assert n >= 30, n  # the update and what it calls were compiled here
     assert bad == []
