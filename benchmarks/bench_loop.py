@@ -11,7 +11,10 @@ the same place.
 - (b) ``fly()`` of the c182 engine-out landing (5000 ft → 45 kft) with a law, divided by bare JSBSim
   flying the same flight: an untimed run records every property write of the plant with its step;
   the bare run replays those writes at the same steps around ``FGFDMExec.run`` in a plain Python loop
-  (checked: it ends in the same state, bit for bit). For comparison also the reference of
+  (checked: it ends in the same state, bit for bit). The timed flight is the law as the loop gets it
+  (no timing wrapper: its ``process_time()`` calls would be the benchmark's cost); the law's own time
+  comes from another flight of the same landing with the law wrapped (:class:`TimedLaw`). For
+  comparison also the reference of
   ``bench_speed.py`` (``run()`` from the trimmed start with the controls held; that glide spirals in
   and JSBSim's state is NaN for most of its steps).
 - loop share: (closed loop − bare − the law's own ``update``) / bare, i.e. everything the loop adds
@@ -98,16 +101,21 @@ def scenario(controller: str) -> Scenario:
 _WRITERS = ("_w_elev", "_w_trim", "_w_thr", "_w_mix", "_w_mag", "_w_flap", "_w_ail", "_w_rud")
 
 
-def closed_loop_once(controller: str, *, record: bool = False):
+def closed_loop_once(controller: str, *, record: bool = False, timed_law: bool = True):
     """(CPU s of fly(), steps flown, law CPU s, outcome, replay schedule or None, final-state probe).
 
     With ``record`` (an untimed run) every property write of the plant is logged with its step, so
     that :func:`bare_replay_once` can fly the same flight with nothing of ours around ``run()``.
+    ``timed_law``: the law wrapped in :class:`TimedLaw` (its own CPU time then known); without it the
+    law flies as the loop gets it (law CPU s NaN), which is what (a) and (b) time: TimedLaw's two
+    ``process_time()`` calls an update (≈ 0.4 µs each here, a system call) are the benchmark's, not the loop's.
     """
     s = scenario(controller)
     plant = build_plant(s)
     writes = record_writes(plant) if record else None
-    law = TimedLaw(make_law(s, plant), plant if record else None)
+    law = make_law(s, plant)
+    if timed_law or record:
+        law = TimedLaw(law, plant if record else None)
     with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
         gc.collect()  # garbage of earlier runs is not this run's cost (as timeit, but gc stays on)
         t0 = time.process_time()
@@ -119,7 +127,7 @@ def closed_loop_once(controller: str, *, record: bool = False):
     plant.close()
     if record:  # the law's steps and commands, for floor_once
         writes = (writes, law.log)
-    return cpu, steps, law.cpu_s, res.outcome, writes, probe
+    return cpu, steps, law.cpu_s if isinstance(law, TimedLaw) else math.nan, res.outcome, writes, probe
 
 
 def record_writes(plant) -> list[tuple[int, str, float]]:
@@ -292,9 +300,10 @@ def main(argv=None) -> int:
     print(f"{'figure':58s} {'ratio':>8s}  detail")
     for controller in args.laws.split(","):
         _, steps, _, _, (writes, law_log), probe_rec = closed_loop_once(controller, record=True)
-        # each repetition times all five, their order rotated by one from one repetition to the next, so
+        # each repetition times all six, their order rotated by one from one repetition to the next, so
         # that no figure always runs in the same place (right after the closed loop, say)
-        runs = {"loop": lambda: closed_loop_once(controller),
+        runs = {"loop": lambda: closed_loop_once(controller, timed_law=False),
+                "timed": lambda: closed_loop_once(controller),  # the law's own time (TimedLaw)
                 "bare": lambda: bare_replay_once(controller, writes, steps),
                 "held": lambda: (bare_held_once(steps, controller),),
                 "floor_state": lambda: floor_once(controller, writes, steps, law_log, False, probe_rec),
@@ -304,15 +313,17 @@ def main(argv=None) -> int:
         for r in range(reps):
             for k in order[r % len(order):] + order[:r % len(order)]:
                 got[k].append(runs[k]())
-        loop, _, law, outcome, _, probe = min(got["loop"])
+        loop, _, _, outcome, _, probe = min(got["loop"])
+        law = min(r[2] for r in got["timed"])
         bare, probe_bare = min(got["bare"])
         held = min(got["held"])[0]
         floor_state, floor_law = min(got["floor_state"])[0], min(got["floor_law"])[0]
         same_commands = all(same for _, same in got["floor_law"])
         # (loop, bare, law) and (bare, + state(), + state() and the law) of each repetition: close in time
-        pairs = [(c[0], b[0], c[2]) for c, b in zip(got["loop"], got["bare"])]
+        pairs = [(c[0], b[0], t[2]) for c, b, t in zip(got["loop"], got["bare"], got["timed"])]
         floor_pairs = [(b[0], f[0], g[0]) for b, f, g in zip(got["bare"], got["floor_state"], got["floor_law"])]
-        same = "replay = same flight" if probe_bare == probe == probe_rec else "REPLAY DIFFERS"
+        same = ("replay = same flight" if probe_bare == probe == probe_rec == min(got["timed"])[5]
+                else "REPLAY DIFFERS")
         med = statistics.median(c / b for c, b, _ in pairs)
         med_share = statistics.median((c - b - w) / b for c, b, w in pairs)
         row(f"(b) {controller} landing / bare JSBSim replay", loop / bare,

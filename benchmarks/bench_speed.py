@@ -141,23 +141,33 @@ def scenario() -> Scenario:
 
 
 def closed_loop(make, repeats: int):
-    """(min CPU s of fly(), steps, law CPU s of that run, result) for a law built by make(scenario, plant)."""
+    """(min CPU s of fly(), steps, min law CPU s, result) for a law built by make(scenario, plant).
+
+    Each repetition flies the landing twice: with the law as the loop gets it (the timed figure), and with
+    the law wrapped in TimedLaw for the law's own time (whose two process_time() calls an update are the
+    benchmark's cost, not the loop's)."""
     s = scenario()
-    best = None
+    best, law_best = None, math.inf
     for _ in range(repeats):
-        plant = build_plant(s)
-        law = TimedLaw(make(s, plant))
-        gc.collect()  # (as in cpu_min)
-        with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
-            t0 = time.process_time()
-            res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
-                      t_max_s=s.t_max_s)
-            cpu = time.process_time() - t0
-        steps = int(round(plant.time_s / plant.dt_s))
-        plant.close()
-        if best is None or cpu < best[0]:
-            best = (cpu, steps, law.cpu_s, res)
-    return best
+        for timed_law in (False, True):
+            plant = build_plant(s)
+            law = make(s, plant)
+            if timed_law:
+                law = TimedLaw(law)
+            gc.collect()  # (as in cpu_min)
+            with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
+                t0 = time.process_time()
+                res = fly(plant, law, LandingTarget(s.downrange_ft, s.field_elevation_ft), LIMITS["c182"],
+                          t_max_s=s.t_max_s)
+                cpu = time.process_time() - t0
+            steps = int(round(plant.time_s / plant.dt_s))
+            plant.close()
+            if timed_law:
+                law_best = min(law_best, law.cpu_s)
+            elif best is None or cpu < best[0]:
+                best = (cpu, steps, res)
+    cpu, steps, res = best
+    return cpu, steps, law_best, res
 
 
 def bare(make, repeats: int) -> float:
