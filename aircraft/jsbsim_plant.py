@@ -413,6 +413,8 @@ class JSBSimPlant:
         # (each min(max(x, 0.0), 1.0) written out as two conditionals: the same result, NaN included)
         c = self._resolved
         err = c.thrust_lbf_request - self._r["thrust"]()
+        if err != err:  # a NaN thrust reading (JSBSim's state gone non-finite): the PI holds, nothing is written
+            return
         i = self._thrust_integral + THRUST_KI_PER_LBF_S * err * self.dt_s
         i = 0.0 if 0.0 > i else i
         self._thrust_integral = i = 1.0 if 1.0 < i else i
@@ -434,8 +436,11 @@ class JSBSimPlant:
         # the crossrange and track error, then LateralHold's law, in one compiled call (aircraft.lateral)
         ail, rud = lateral_update(self._lateral_dt_s, self.heading_rad, self._cos_h, self._sin_h, n, e, vn, ve, phi,
                                   p, r, beta, vg, on_ground, self._lateral_gains, self._lateral_state)
-        self._w_ail(ail)
-        self._w_rud(rud)
+        if ail == ail and rud == rud:  # (the law's outputs are clamped to ±1, so only NaN is not finite)
+            self._w_ail(ail)
+            self._w_rud(rud)
+        # else: a non-finite lateral state (JSBSim's own state gone NaN) gives NaN, which is never written;
+        # the surfaces keep the last command and the judge ends the flight at the next law step
 
     def step(self) -> None:
         """Advance one JSBSim step with the held command, impairments and lateral hold applied."""

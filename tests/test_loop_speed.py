@@ -315,3 +315,34 @@ def test_compiled_lateral_update_is_the_plants_python_update(n, e, vn, ve, headi
     got = lateral_update(0.05, h, ch, sh, n, e, vn, ve, phi, p, r, beta, vg, on_ground, g.vector(), state)
     pack = _exact_bits
     assert pack((*got, state[0])) == pack((*want, want_integral))
+
+
+def test_lateral_hold_never_writes_nan_into_jsbsim():
+    """A NaN lateral state (JSBSim's own state gone non-finite) gives a NaN command, which the plant does not
+    write: the surfaces keep the last finite command (real JSBSim c182)."""
+    from aircraft import properties as P
+
+    plant = JSBSimPlant("c182", altitude_agl_ft=3000.0)
+    plant._lateral_step(False)  # a finite update first
+    ail, rud = plant.io.get(P.AILERON_CMD_NORM), plant.io.get(P.RUDDER_CMD_NORM)
+    assert math.isfinite(ail) and math.isfinite(rud)
+    plant._reads_step = -1
+    plant._read_lateral = lambda: (math.nan,) * 9
+    plant._lateral_step(False)
+    assert plant.io.get(P.AILERON_CMD_NORM) == ail and plant.io.get(P.RUDDER_CMD_NORM) == rud
+    plant.close()
+
+
+def test_thrust_loop_never_writes_nan_into_jsbsim():
+    """The thrust PI on a NaN thrust reading holds its integral and writes nothing (real JSBSim c182)."""
+    from aircraft import properties as P
+
+    plant = JSBSimPlant("c182", altitude_agl_ft=3000.0)
+    plant.command(Command(thrust_lbf=150.0))
+    plant.advance(2)  # the PI tracks the request
+    thr, integral = plant.io.get(P.THROTTLE_CMD_NORM), plant._thrust_integral
+    assert math.isfinite(thr) and 0.0 <= thr <= 1.0
+    plant._r["thrust"] = lambda: math.nan
+    plant._thrust_step()
+    assert plant.io.get(P.THROTTLE_CMD_NORM) == thr and plant._thrust_integral == integral
+    plant.close()
