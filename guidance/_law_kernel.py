@@ -29,18 +29,15 @@ from pathlib import Path
 import numpy as np
 
 try:
-    from numba import njit
-
     from guidance import _numba_cache
+    # allocation-free kernels run without numba's reference counting, the few that allocate with it: the
+    # decorators of guidance._sdre_kernel (which explains why)
+    from guidance._sdre_kernel import _alloc as _jit_alloc, _kernel as _jit
+    from guidance._sdre_kernel import expm as _expm  # the observer step's e^A (Al-Mohy & Higham 2009)
 
     # observer_exact_step's cached code inlines _sdre_kernel.expm: recompile it when that changes
     _numba_cache.drop_stale(__file__, str(Path(__file__).with_name("_sdre_kernel.py")))
     COMPILED = True
-    # allocation-free kernels run without numba's reference counting (guidance/_sdre_kernel.py explains),
-    # the few that allocate with it
-    _jit = njit(cache=True, error_model="numpy", _nrt=False)
-    _jit_alloc = njit(cache=True, error_model="numpy")
-    from guidance._sdre_kernel import expm as _expm  # the observer step's e^A (Al-Mohy & Higham 2009)
 except ImportError:  # pragma: no cover - numba is a dependency; the Python path is the same code
     COMPILED = False
 

@@ -37,8 +37,6 @@ from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import _law_kernel as _lk
 
 try:
-    from numba import njit
-
     from guidance import _numba_cache
     from guidance import _sdre_kernel as _sk
 
@@ -46,10 +44,9 @@ try:
     _numba_cache.drop_stale(__file__, *(str(Path(__file__).with_name(f)) for f in ("_law_kernel.py", "_sdre_kernel.py")))
 
     COMPILED = _lk.COMPILED
-    # allocation-free kernels run without numba's reference counting (guidance/_sdre_kernel.py explains),
-    # the few that allocate with it
-    _jit = njit(cache=True, error_model="numpy", _nrt=False)
-    _jit_alloc = njit(cache=True, error_model="numpy")
+    # allocation-free kernels run without numba's reference counting, the few that allocate with it: the
+    # decorators of guidance._sdre_kernel (which explains why)
+    _jit, _jit_alloc = _sk._kernel, _sk._alloc
 except ImportError:  # pragma: no cover - numba is a dependency; without it the law runs its Python update
     COMPILED = False
 
@@ -204,11 +201,18 @@ def _polar_residual(U, args):
 
 
 @_jit
+def _glide_E(w, adapt, a):
+    """(Ê_U, Ê_α, Ê_q) at α and q = 0 from the observer's weights w (eq. 5); zeros without adaptation."""
+    if adapt:
+        return w[5] + w[6] * a, w[7] + w[8] * a, w[10] + w[11] * a
+    return 0.0, 0.0, 0.0
+
+
+@_jit
 def _glide_at(mp, r, w, adapt, a):
     """(U, θ, δe) of the learned glide at α (SDREPathLaw._glide_fn): Ê at q = 0 from the weights w."""
-    if adapt:
-        return _lk.glide_U(mp, r, a, w[5] + w[6] * a, w[7] + w[8] * a, w[10] + w[11] * a, 30)
-    return _lk.glide_U(mp, r, a, 0.0, 0.0, 0.0, 30)
+    E_U, E_a, E_q = _glide_E(w, adapt, a)
+    return _lk.glide_U(mp, r, a, E_U, E_a, E_q, 30)
 
 
 @_jit
@@ -216,9 +220,8 @@ def _glide_residual(a, args):
     """U(α) − U_r of the learned glide (SDREPathLaw._reference's fn); args = (mp, ρ, w, adapt, U_r). U is
     :func:`_glide_at`'s, from :func:`guidance._law_kernel.glide_speed` (without the θ, δe it discards)."""
     mp, r, w, adapt, U_r = args
-    if adapt:
-        return _lk.glide_speed(mp, r, a, w[5] + w[6] * a, w[7] + w[8] * a, w[10] + w[11] * a, 30) - U_r
-    return _lk.glide_speed(mp, r, a, 0.0, 0.0, 0.0, 30) - U_r
+    E_U, E_a, E_q = _glide_E(w, adapt, a)
+    return _lk.glide_speed(mp, r, a, E_U, E_a, E_q, 30) - U_r
 
 
 _brentq_polar = _brentq_for(_polar_residual)

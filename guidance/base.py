@@ -19,9 +19,10 @@ Protocol::
 values must be finite floats. A law whose internals always have the same names may also give
 ``internals_names`` (a tuple of them) and ``internals_values()`` (their values in that order, so that
 ``internals() == dict(zip(internals_names, internals_values()))``): the loop then records each update's
-internals as one row of floats instead of a dict (what the history becomes is the same). A law that fails numerically raises
-:class:`LawFailure` with a reason; the loop ends the run as ``crash`` with that reason
-and writes nothing into the plant.
+internals as one row of floats instead of a dict (what the history becomes is the same).
+
+A law that fails numerically raises :class:`LawFailure` with a reason; the loop ends the run as
+``crash`` with that reason and writes nothing into the plant.
 """
 
 from __future__ import annotations

@@ -102,7 +102,9 @@ class SDRELawConfig:
 
 
 class _SDREReporting:
-    """The protocol's reporting half, shared by both SDRE laws: ``_internals``, ``_stats``, ``_sdre``."""
+    """The protocol's reporting half, shared by both SDRE laws: ``_internals``, ``_stats``, ``_sdre``
+    (SDREPathLaw, whose internals have fixed names, keeps their values as a list and gives its own
+    ``internals()``)."""
 
     _counts = None  # SDREPathLaw: the compiled update's counts (guidance._path_kernel N_*)
 
@@ -415,8 +417,7 @@ class SDREPathLaw(_SDREReporting):
         self._model = self._models[min(self._models)]
         self._p = _lk.model_params(self._model)
         self.plan = None
-        self._internals: dict = {}
-        self._out_values: list | None = None  # the compiled update's outputs, internals() names them
+        self._values: list | None = None  # the last update's internals, in _INTERNALS order (None before one)
         self._stats: dict = {}
 
     # -- planning --------------------------------------------------------------------------
@@ -462,7 +463,7 @@ class SDREPathLaw(_SDREReporting):
         self._sink_i = 0.0
         self._flap_cmd = None
         self._flaps_pending = plan.config.flaps_deg > 0
-        self._internals, self._out_values = {}, None
+        self._values = None
         self._E_gate = c.flare_height_ft + plan.U_app_fps ** 2 / (2.0 * self._model.aircraft.g_fps2)  # at the gate
         self._stats = {"updates": 0, "learned_trim_fallbacks": 0, "elevator_saturated": 0,
                        "plan_flaps_deg": float(plan.config.flaps_deg), "plan_x_gate_ft": plan.x_gate_ft,
@@ -559,16 +560,13 @@ class SDREPathLaw(_SDREReporting):
     internals_names = _INTERNALS
 
     def internals(self) -> dict[str, float]:
-        o = self._out_values  # after a compiled update: its outputs, in _INTERNALS order
-        return dict(self._internals) if o is None else dict(zip(_INTERNALS, o))
+        v = self._values
+        return {} if v is None else dict(zip(_INTERNALS, v))
 
     def internals_values(self) -> list[float]:
         """internals()' values in ``internals_names`` order (NaN before the first update)."""
-        o = self._out_values  # (the compiled outputs: _INTERNALS, then the elevator command)
-        if o is None:
-            d = self._internals
-            return [d.get(k, math.nan) for k in _INTERNALS]
-        return o[:_N_INTERNALS]
+        v = self._values
+        return [math.nan] * _N_INTERNALS if v is None else v
 
     def update(self, t_s: float, state: AircraftState) -> Command:
         if self._flaps_pending:
@@ -658,7 +656,8 @@ class SDREPathLaw(_SDREReporting):
                            state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm,
                            self._inp, kc, self._st, w_m, w_f, out, self._work, self._iwork):
             return None
-        o = self._out_values = out.tolist()  # internals() names them (the loop asks once per update)
+        o = out.tolist()  # the internals in _INTERNALS order (guidance._path_kernel OUT_*), then the command
+        self._values = o[:_N_INTERNALS]
         return make_command(o[_pk.OUT_ELEVATOR_DEG], None, None, self._flap_cmd)
 
     # -- the Python update (the reference; every step without numba) ------------------------
@@ -756,8 +755,7 @@ class SDREPathLaw(_SDREReporting):
             # RuntimeError: brentq did not converge (not seen; a recorded failure, not a crash)
             raise LawFailure(f"SDRE path law at t = {t_s:.2f} s: {err}") from None
         u = self._clip_and_hold(t_s, x, de_r + u_fb + u_ad)
-        self._out_values = None
-        self._internals = {
+        internals = {
             "tau_s": float(tau),
             "gamma_c_deg": 0.0 if math.isnan(gamma_c) else gamma_c * RAD_TO_DEG,
             "U_ref_fps": float(x_r[0]),
@@ -772,5 +770,6 @@ class SDREPathLaw(_SDREReporting):
             "E_q_hat_radps2": float(E_hat[2]),
             "phase": 2.0 if self._flaring else (1.0 if self._final else 0.0),
         }
+        self._values = [internals[k] for k in _INTERNALS]  # (a name missing here is a KeyError, not a gap)
         self._zobs[:] = self._observer.pack()
         return Command(elevator_deg=u * RAD_TO_DEG, flaps_deg=self._flap_cmd)

@@ -274,7 +274,7 @@ def test_fixed_internals_rows_make_the_same_flight_history():
     for wrap in (False, True):
         plant = build_plant(s)
         law = make_law(s, plant)
-        assert tuple(law.internals_names) == tuple(sorted(law.internals_names, key=law.internals_names.index))
+        assert len(set(law.internals_names)) == len(law.internals_names)  # (a tuple of distinct names)
         sink = _Recorder()
         with np.errstate(over="raise", invalid="raise", divide="raise", under="ignore"):
             results.append(loop.fly(plant, _DictInternals(law) if wrap else law,
