@@ -25,7 +25,7 @@ from aircraft.design_model import PaperIModel
 from aircraft.impairments import ControlSet, Impairment
 from aircraft.units import DEG_TO_RAD, FPS_TO_KT, RAD_TO_DEG
 from guidance.base import Command
-from landing.state import AircraftState
+from landing.state import AircraftState, state_values
 
 # CG -> wheel vectors in body axes (x forward, z down), ft: c182.xml contacts vs the loaded CG (43.24, 39.53 in).
 MAIN_WHEEL_BODY_FT = (-(58.2 - 43.24) / 12.0, (39.53 + 17.9) / 12.0)
@@ -153,6 +153,14 @@ class DesignModelPlant:
                 _wheel_height_ft(h, theta, NOSE_WHEEL_BODY_FT) <= 0.0, False)
 
     def state(self) -> AircraftState:
+        self._state = st = self._make_state()
+        return st
+
+    def state_row(self) -> tuple:
+        """The last :meth:`state`'s fields in STATE_COLUMNS order (the loop's history row)."""
+        return state_values(self._state)
+
+    def _make_state(self) -> AircraftState:
         U, alpha, q, h, theta, x = (float(v) for v in self.x)
         ac = self.aircraft
         rho = float(ac.density_slug_ft3(h))

@@ -28,8 +28,9 @@ from aircraft import properties as P
 from aircraft.impairments import ControlSet, Impairment
 from aircraft.lateral import LateralHold, lateral_update
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
+from guidance._compiled import compiled_entry
 from guidance.base import Command
-from landing.state import AircraftState, make_state
+from landing.state import AircraftState, make_state_from_row
 
 AIRCRAFT = ("c182", "c172p")
 #: JSBSim's FCS converts the surface command in degrees with this gain (c182.xml, c172p.xml).
@@ -308,6 +309,10 @@ class JSBSimPlant:
         self._lateral_dt_s = self._lateral_every * self.dt_s
         # the lateral hold's gains and integral as its compiled law takes them (the integral stays the hold's)
         self._lateral_gains, self._lateral_state = self.lateral.gains.vector(), self.lateral._state
+        # lateral_update's compiled function for these argument types, called without numba's per-call type
+        # dispatch (guidance._compiled: most of a 17-argument call); nothing is called here
+        self._lateral_update = compiled_entry(lateral_update, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                              0.0, 0.0, False, self._lateral_gains, self._lateral_state)
         self._hagl = self._r["hagl"]
         self._closing_per_step = self.dt_s * MAX_CLOSING_SPEED_FPS  # ft the CG can close on the ground in a step
         n = io.node
@@ -434,8 +439,8 @@ class JSBSimPlant:
         if on_ground is None:
             on_ground = any(self.contacts())
         # the crossrange and track error, then LateralHold's law, in one compiled call (aircraft.lateral)
-        ail, rud = lateral_update(self._lateral_dt_s, self.heading_rad, self._cos_h, self._sin_h, n, e, vn, ve, phi,
-                                  p, r, beta, vg, on_ground, self._lateral_gains, self._lateral_state)
+        ail, rud = self._lateral_update(self._lateral_dt_s, self.heading_rad, self._cos_h, self._sin_h, n, e, vn, ve,
+                                        phi, p, r, beta, vg, on_ground, self._lateral_gains, self._lateral_state)
         if ail == ail and rud == rud:  # (the law's outputs are clamped to ±1, so only NaN is not finite)
             self._w_ail(ail)
             self._w_rud(rud)
@@ -564,8 +569,9 @@ class JSBSimPlant:
 
     def state(self) -> AircraftState:
         """The current :class:`AircraftState` (once per law step): every property read in one pass over
-        bound getters, the state built positionally in field order by ``make_state`` (the same frozen
-        object as ``AircraftState(...)``, at a fraction of the cost)."""
+        bound getters, the fields' values as one tuple in field order (kept for :meth:`state_row`), the
+        state built from it by ``make_state_from_row`` (the same frozen object as ``AircraftState(...)``,
+        at a fraction of the cost)."""
         self._reads = reads = self._read_state()
         self._reads_step = self._steps
         (vt, vc, u, w, alpha, beta, qbar, rho, phi, theta, psi, p, q, r, hdot, vg, n, e, hagl,
@@ -580,7 +586,7 @@ class JSBSimPlant:
             gamma = math.asin(sin_gamma if sin_gamma > -1.0 else -1.0)
         else:
             gamma = 0.0
-        return make_state(
+        self._row = row = (
             self._steps * self.dt_s,  # time_s
             vt, vc, u, w, alpha, beta, qbar, rho,  # airspeed_tas_fps ... density_slug_ft3
             phi, theta, psi, p, q, r,  # phi_rad ... r_radps
@@ -593,6 +599,11 @@ class JSBSimPlant:
             vg, thrust, throttle, elev, flap, mass,  # ground_speed_fps ... mass_slug
             main, nose, other,  # main_contact, nose_contact, other_contact
         )
+        return make_state_from_row(row)
+
+    def state_row(self) -> tuple:
+        """The last :meth:`state`'s fields in STATE_COLUMNS order (the loop's history row), as it built them."""
+        return self._row
 
     def stats(self) -> dict[str, float]:
         return {

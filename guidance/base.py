@@ -17,8 +17,9 @@ Protocol::
 
 ``internals()`` names carry units or are the paper's symbols (``sigma``, ``phi_hat``);
 values must be finite floats. A law whose internals always have the same names may also give
-``internals_names`` (a tuple of them) and ``internals_values()`` (their values in that order, so that
-``internals() == dict(zip(internals_names, internals_values()))``): the loop then records each update's
+``internals_names`` (a tuple of them) and ``internals_values()`` (their values in that order as a 1-D
+float64 numpy array, so that ``internals() == dict(zip(internals_names, internals_values().tolist()))``;
+the loop copies it at once, so it may be the law's own buffer): the loop then records each update's
 internals as one row of floats instead of a dict (what the history becomes is the same).
 
 A law that fails numerically raises :class:`LawFailure` with a reason; the loop ends the run as

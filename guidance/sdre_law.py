@@ -37,6 +37,7 @@ from aircraft.c182_roskam import C182, LongitudinalAircraft
 from aircraft.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import _law_kernel as _lk
 from guidance import _path_kernel as _pk
+from guidance._compiled import compiled_entry
 from guidance.approach import ApproachPlan, FlapConfig, plan_approach
 from guidance.base import Command, LawFailure, make_command
 from guidance.observer import Channel, ModifiedStateObserver, adaptive_control
@@ -417,7 +418,12 @@ class SDREPathLaw(_SDREReporting):
         self._model = self._models[min(self._models)]
         self._p = _lk.model_params(self._model)
         self.plan = None
-        self._values: list | None = None  # the last update's internals, in _INTERNALS order (None before one)
+        # the last update's internals, in _INTERNALS order (None before one): the compiled update's outputs
+        # themselves (a view of its output buffer, rewritten by the next update) or the Python update's array
+        self._values: np.ndarray | None = None
+        self._out_internals = self._out[:_N_INTERNALS]
+        self._no_internals = np.full(_N_INTERNALS, np.nan)
+        self._no_internals.flags.writeable = False
         self._stats: dict = {}
 
     # -- planning --------------------------------------------------------------------------
@@ -561,12 +567,13 @@ class SDREPathLaw(_SDREReporting):
 
     def internals(self) -> dict[str, float]:
         v = self._values
-        return {} if v is None else dict(zip(_INTERNALS, v))
+        return {} if v is None else dict(zip(_INTERNALS, v.tolist()))
 
-    def internals_values(self) -> list[float]:
-        """internals()' values in ``internals_names`` order (NaN before the first update)."""
+    def internals_values(self) -> np.ndarray:
+        """internals()' values in ``internals_names`` order, float64 (NaN before the first update); the law's
+        own buffer, valid until the next update (guidance.base: the loop copies it at once)."""
         v = self._values
-        return [math.nan] * _N_INTERNALS if v is None else v
+        return self._no_internals if v is None else v
 
     def update(self, t_s: float, state: AircraftState) -> Command:
         if self._flaps_pending:
@@ -640,7 +647,14 @@ class SDREPathLaw(_SDREReporting):
                        (_pk.K_SD_MAIN, sv._sd), (_pk.K_SD_FLARE, sf._solver._sd)):
             if a is not None:  # (the flare solver's weights exist after its first solve)
                 kc[off:off + a.size] = np.ravel(a)
-        return kc, w_m, _NO_W if w_f is None else w_f, 0.0 if w_f is None else 1.0
+        w_f, flare_warm = (_NO_W, 0.0) if w_f is None else (w_f, 1.0)
+        # the design model still waits for the flap (fixed while this setup lasts: _flaps() drops it when that
+        # changes), and update_from's compiled function for these argument types, called without numba's
+        # per-call type dispatch (guidance._compiled; nothing is called here)
+        model_flaps_pending = self._flaps_in != cfg.flaps_deg
+        update = compiled_entry(_pk.update_from, *([0.0] * 10), model_flaps_pending, 1.0, flare_warm, self._inp, kc,
+                                self._st, w_m, w_f, self._out, self._work, self._iwork)
+        return update, kc, w_m, w_f, flare_warm, model_flaps_pending
 
     def _update_compiled(self, t_s, state):
         """The compiled update; its Command, or None if it left this step to :meth:`_update_python`."""
@@ -649,16 +663,15 @@ class SDREPathLaw(_SDREReporting):
             f = self._fast = self._fast_setup()
             if f is None:
                 return None
-        kc, w_m, w_f, flare_warm = f
+        update, kc, w_m, w_f, flare_warm, model_flaps_pending = f
         out = self._out
-        if _pk.update_from(t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft,
-                           state.theta_rad, state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps,
-                           state.sink_rate_fps, self._flaps_in != self.plan.config.flaps_deg, 1.0, flare_warm,
-                           self._inp, kc, self._st, w_m, w_f, out, self._work, self._iwork):
+        if update(t_s, state.airspeed_tas_fps, state.alpha_rad, state.q_radps, state.altitude_agl_ft, state.theta_rad,
+                  state.wheel_height_ft, state.downrange_ft, state.ground_speed_fps, state.sink_rate_fps,
+                  model_flaps_pending, 1.0, flare_warm, self._inp, kc, self._st, w_m, w_f, out, self._work,
+                  self._iwork):
             return None
-        o = out.tolist()  # the internals in _INTERNALS order (guidance._path_kernel OUT_*), then the command
-        self._values = o[:_N_INTERNALS]
-        return make_command(o[_pk.OUT_ELEVATOR_DEG], None, None, self._flap_cmd)
+        self._values = self._out_internals  # (in _INTERNALS order: guidance._path_kernel OUT_*, then the command)
+        return make_command(out.item(_pk.OUT_ELEVATOR_DEG), None, None, self._flap_cmd)
 
     # -- the Python update (the reference; every step without numba) ------------------------
     def _update_python(self, t_s: float, state: AircraftState) -> Command:
@@ -770,6 +783,6 @@ class SDREPathLaw(_SDREReporting):
             "E_q_hat_radps2": float(E_hat[2]),
             "phase": 2.0 if self._flaring else (1.0 if self._final else 0.0),
         }
-        self._values = [internals[k] for k in _INTERNALS]  # (a name missing here is a KeyError, not a gap)
+        self._values = np.array([internals[k] for k in _INTERNALS])  # (a name missing: a KeyError, not a gap)
         self._zobs[:] = self._observer.pack()
         return Command(elevator_deg=u * RAD_TO_DEG, flaps_deg=self._flap_cmd)

@@ -7,8 +7,9 @@ envelope at the law's rate. Scheduling counts plant steps, so float drift never
 adds or drops a law call. The flight ends ``bounce_window_s`` after the first
 contact, at the time limit, or when the judge or the law ends it.
 
-Plants provide ``dt_s``, ``state()``, ``command(cmd)``, ``advance(n)`` (run up to n steps,
-stopping after a step that ends in ground contact), ``contacts()``, ``events``, ``stats()``.
+Plants provide ``dt_s``, ``state()``, ``state_row()`` (the last ``state()``'s fields in STATE_COLUMNS order,
+a tuple: the history row), ``command(cmd)``, ``advance(n)`` (run up to n steps, stopping after a step that
+ends in ground contact), ``contacts()``, ``events``, ``stats()``.
 
 Sinks (telemetry, live plots) are objects with any of ``on_start(state)``,
 ``on_step(state, command, internals)``, ``on_event(t_s, text)``,
@@ -19,10 +20,11 @@ nothing extra. Laws never see the plant; sinks never see the law.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, field
 from array import array
 from itertools import chain
-from operator import attrgetter, itemgetter, methodcaller
+from operator import itemgetter, methodcaller
 from pathlib import Path
 
 import numpy as np
@@ -36,10 +38,13 @@ from landing.state import STATE_COLUMNS, LandingTarget
 #: into the plant): its own LawFailure, and numerical errors of numpy/scipy under np.errstate(raise).
 _LAW_ERRORS = (LawFailure, FloatingPointError, np.linalg.LinAlgError, ValueError, ZeroDivisionError)
 
-#: One history row: the state's fields in STATE_COLUMNS order, as a tuple (one C call per law step).
-_state_row = attrgetter(*STATE_COLUMNS)
-
 COMMAND_COLUMNS = ("cmd_elevator_deg", "cmd_throttle_norm", "cmd_thrust_lbf", "cmd_flaps_deg")
+
+#: A row's values as native doubles (bools as 0.0 / 1.0; every bit of a float kept, NaN too), for
+#: ``array('d').frombytes``: one C call converts the row (``array.extend`` takes a tuple item by item:
+#: 2.2 µs for a state row here against 0.5 µs packed, issue 9)
+_pack_state_row = struct.Struct(f"{len(STATE_COLUMNS)}d").pack
+_pack_command_row = struct.Struct(f"{len(COMMAND_COLUMNS)}d").pack
 
 
 @dataclass(frozen=True)
@@ -80,7 +85,7 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     judge = TouchdownJudge(target.downrange_ft, limits, bounce_window_s=bounce_window_s)
 
     # the history: state and command rows flat in float arrays (STATE_COLUMNS, COMMAND_COLUMNS values a
-    # law step; each row converted to floats as it is added, not all at the end), the law's internals
+    # law step; each row packed to doubles as it is added, not all at the end), the law's internals
     rows, cmd_rows = array("d"), array("d")
     internals_rows: list[dict] = []
     cmd_row = _NO_COMMAND  # the last command row (held values)
@@ -99,18 +104,23 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
     step = 0
     touched = False  # judge.touched_down, kept in a local (it changes only in observe_contact)
     # the per-step calls bound once (this loop is the hot path)
-    advance, read_state, command_plant = plant.advance, plant.state, plant.command
+    advance, read_state, state_row, command_plant = plant.advance, plant.state, plant.state_row, plant.command
     update, internals_of, observe_flight = law.update, law.internals, judge.observe_flight
-    add_row, add_internals, add_cmd_row = rows.extend, internals_rows.append, cmd_rows.extend
+    add_row, add_internals, add_cmd_row = rows.frombytes, internals_rows.append, cmd_rows.frombytes
     # a law with fixed internals (guidance.base): its values a row of floats, flat like the state rows
     internals_names = getattr(law, "internals_names", None)
-    if internals_names is not None:
+    fixed = internals_names is not None
+    if fixed:
         internals_names = tuple(internals_names)
+        probe = law.internals_values()  # (guidance.base: a float64 array of one value a name, copied by its bytes)
+        if not (isinstance(probe, np.ndarray) and probe.dtype == np.float64 and probe.shape == (len(internals_names),)):
+            raise TypeError(f"{type(law).__name__}.internals_values() must give a float64 array of "
+                            f"{len(internals_names)} values (one a name of internals_names), got {probe!r}")
         internals_rows = array("d")
-        internals_of, add_internals = law.internals_values, internals_rows.extend
+        internals_of, add_internals = law.internals_values, internals_rows.frombytes
     while True:
         if not touched and step % law_every == 0:
-            row = _state_row(state)
+            row = state_row()
             # the history row holds every field, so its sum tells the judge whether the state is finite
             # (AircraftState.is_finite, without fetching the fields again)
             if observe_flight(state, finite=math.isfinite(sum(row))):
@@ -122,13 +132,13 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
                 break
             command_plant(command)
             internals = internals_of()
-            add_row(row)
-            add_internals(internals)
+            add_row(_pack_state_row(*row))
+            add_internals(internals.tobytes() if fixed else internals)  # (a float64 array: its bytes, one copy)
             cmd_row = _command_row(command, cmd_row)
-            add_cmd_row(cmd_row)
+            add_cmd_row(_pack_command_row(*cmd_row))
             if sinks:
                 _call(sinks, "on_step", state, command,
-                      internals if internals_names is None else dict(zip(internals_names, internals)))
+                      dict(zip(internals_names, internals.tolist())) if fixed else internals)
         if step >= n_max:
             timed_out = True
             break
@@ -156,9 +166,9 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             if not touched and judge.touched_down:
                 touched = True
                 # record the contact state itself as the last row of the flight history
-                add_row(_state_row(state))
-                add_internals(internals_of())
-                add_cmd_row(_command_row(command, cmd_row))
+                add_row(_pack_state_row(*state_row()))
+                add_internals(internals_of().tobytes() if fixed else internals_of())
+                add_cmd_row(_pack_command_row(*_command_row(command, cmd_row)))
             if done:
                 break
 

@@ -81,12 +81,16 @@ class AircraftState:
 STATE_COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState))
 _FLOAT_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(AircraftState) if f.type == "float")
 _float_values = attrgetter(*_FLOAT_FIELDS)
+#: A state's fields in STATE_COLUMNS order, as one tuple (one C call): a history row
+state_values = attrgetter(*STATE_COLUMNS)
 
 
-def fast_constructor(cls, name: str):
+def fast_constructor(cls, name: str, *, from_row: bool = False):
     """``cls(...)`` for a frozen, slotted dataclass at a fraction of the cost, for the hot path: a function
     ``name`` with the parameters of the dataclass's ``__init__`` (the same names, order and defaults) that
     builds the very same frozen object (equal, same hash, same repr) and runs its ``__post_init__`` check.
+    ``from_row``: the function takes one tuple instead, every field's value in field order (``cls(*row)``;
+    no defaults), unpacked into the slots in one step.
 
     A frozen dataclass's ``__init__`` stores each field through ``object.__setattr__`` (≈ 0.2–0.3 µs a
     field here, ~8 µs for AircraftState's 30); plain slot stores on a mutable twin (the same slots in the
@@ -102,9 +106,11 @@ def fast_constructor(cls, name: str):
         raise TypeError(f"{cls.__name__}: a slotted dataclass (slots=True) is needed")
     twin = type(f"_{cls.__name__}Builder", (), {"__slots__": names, "__doc__": f"Mutable twin of {cls.__name__}."})
     params = ", ".join(f.name if f.default is MISSING else f"{f.name}=_default_{f.name}" for f in fs)
-    source = (f"def {name}({params}):\n"
+    stores = ("".join(f"    _obj.{n} = {n}\n" for n in names) if not from_row else
+              f"    ({', '.join(f'_obj.{n}' for n in names)},) = _row\n")  # (a wrong length: ValueError)
+    source = (f"def {name}({'_row' if from_row else params}):\n"
               + "    _obj = _new(_twin)\n"
-              + "".join(f"    _obj.{n} = {n}\n" for n in names)
+              + stores
               + "    _obj.__class__ = _cls\n"
               + ("    _post_init(_obj)\n" if hasattr(cls, "__post_init__") else "")
               + "    return _obj\n")
@@ -119,6 +125,11 @@ make_state = fast_constructor(AircraftState, "make_state")
 make_state.__doc__ = """``AircraftState(*values)`` (positional, in STATE_COLUMNS order) at a fraction of the cost:
     the same frozen object (equal, same hash, same repr), built as its mutable twin and then given its
     class. For the plants' hot path; anywhere else call ``AircraftState(...)``."""
+
+make_state_from_row = fast_constructor(AircraftState, "make_state_from_row", from_row=True)
+make_state_from_row.__doc__ = """``AircraftState(*row)`` from one tuple of every field's value in STATE_COLUMNS order: the
+    same object as :func:`make_state`'s, for a plant that keeps the row (the loop's history row, see
+    ``state_row()`` in landing.loop)."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -67,12 +67,14 @@ def test_many_runs_do_not_leak_fdm_instances():
     from aircraft.jsbsim_plant import JSBSimPlant
 
     gc.collect()
-    before = sum(isinstance(o, jsbsim.FGFDMExec) for o in gc.get_objects())
+    # (type(), not isinstance(): isinstance() of a dead weakref.proxy that an earlier test left among the
+    # objects raises ReferenceError)
+    before = sum(issubclass(type(o), jsbsim.FGFDMExec) for o in gc.get_objects())
     for _ in range(30):
         p = JSBSimPlant("c182", altitude_agl_ft=3000.0)
         p.step()
         p.close()
         del p
     gc.collect()
-    after = sum(isinstance(o, jsbsim.FGFDMExec) for o in gc.get_objects())
+    after = sum(issubclass(type(o), jsbsim.FGFDMExec) for o in gc.get_objects())
     assert after <= before

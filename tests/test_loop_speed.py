@@ -32,7 +32,7 @@ from aircraft.lateral import LateralGains, LateralHold
 from aircraft.units import DEG_TO_RAD, G0_FPS2
 from guidance.base import Command
 from landing import loop
-from landing.state import STATE_COLUMNS, AircraftState, make_state
+from landing.state import STATE_COLUMNS, AircraftState, make_state, make_state_from_row, state_values
 
 
 def _bits(state: AircraftState) -> bytes:
@@ -110,6 +110,16 @@ def test_make_state_is_the_dataclass():
     assert make_state(*(values[:7] + [1.0] + values[8:])).is_finite() is True
     with pytest.raises(TypeError):
         make_state(*values[:-1])  # a field missing is refused as by the dataclass
+    # the same object from one tuple (the JSBSim plant's state(), which keeps the tuple as the history row)
+    c = make_state_from_row(tuple(values))
+    assert type(c) is AircraftState
+    assert c == b and hash(c) == hash(b) and repr(c) == repr(b) and _bits(c) == _bits(b)
+    assert pickle.loads(pickle.dumps(c)) == b
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        c.time_s = 1.0
+    for bad in (tuple(values[:-1]), tuple(values) + (1.0,)):
+        with pytest.raises(ValueError):
+            make_state_from_row(bad)  # a field missing or one too many
 
 
 def test_make_command_is_the_dataclass():
@@ -203,7 +213,69 @@ def test_row_sum_is_is_finite(values, flags):
     for k, v in values.items():
         base[STATE_COLUMNS.index(k)] = v
     state = make_state(*base)
-    assert math.isfinite(sum(loop._state_row(state))) is state.is_finite()
+    assert math.isfinite(sum(state_values(state))) is state.is_finite()
+
+
+@settings(max_examples=300, deadline=None)
+@given(floats=st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=27, max_size=27),
+       flags=st.tuples(st.booleans(), st.booleans(), st.booleans()),
+       command=st.tuples(*[st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-100, 100))] * 4))
+def test_packed_rows_are_the_rows_as_doubles(floats, flags, command):
+    """The loop packs each history row with struct (one C call) into its array('d'): the doubles are those
+    array('d') makes of the row item by item, every bit (NaN payloads, -0.0, the flags as 0.0 / 1.0, an int)."""
+    row = (*floats, *flags)
+    packed = array("d")
+    packed.frombytes(loop._pack_state_row(*row))
+    assert packed.tobytes() == array("d", row).tobytes()
+    packed = array("d")
+    packed.frombytes(loop._pack_command_row(*command))
+    assert packed.tobytes() == array("d", command).tobytes()
+
+
+def test_state_row_is_the_states_fields():
+    """Both plants' state_row() (the loop's history row) is the last state()'s fields in STATE_COLUMNS order,
+    bit for bit (real JSBSim c182 after a few steps; the design model)."""
+    from aircraft.design_plant import DesignModelPlant
+
+    plant = JSBSimPlant("c182", altitude_agl_ft=3000.0)
+    plant.advance(30)
+    for p in (plant, DesignModelPlant(altitude_agl_ft=3000.0)):
+        state = p.state()
+        row = p.state_row()
+        assert isinstance(row, tuple) and len(row) == len(STATE_COLUMNS)
+        assert array("d", row).tobytes() == array("d", state_values(state)).tobytes()
+        assert AircraftState(*row) == state
+    plant.close()
+
+
+def test_compiled_entry_is_the_dispatchers_function():
+    """guidance._compiled.compiled_entry: the compiled lateral hold called directly gives what the numba
+    dispatcher gives, bit for bit, law state included; a plain Python function is handed back as it is."""
+    from aircraft.lateral import lateral_update
+    from guidance._compiled import compiled_entry
+
+    def plain(x):
+        return x
+
+    assert compiled_entry(plain, 1.0) is plain
+    g = LateralGains().vector()
+    entry = compiled_entry(lateral_update, *([0.0] * 13), False, g, np.zeros(1))
+    if not hasattr(lateral_update, "py_func"):  # pragma: no cover - numba is a dependency
+        assert entry is lateral_update
+        return
+    assert entry is not lateral_update
+    rng = np.random.default_rng(9)
+    scale = np.array([0.05, 6.0, 1.0, 1.0, 3e4, 3e3, 200.0, 200.0, 0.5, 0.3, 0.3, 0.1, 250.0])
+    for k in range(300):
+        args = [float(v) for v in rng.normal(size=13) * scale]
+        args[0] = 0.05
+        if k % 50 == 0:
+            args[4 + k // 50 % 9] = math.nan
+        on_ground = bool(k % 3 == 0)
+        s_disp, s_entry = np.array([0.01 * (k % 7)]), np.array([0.01 * (k % 7)])
+        want = lateral_update(*args, on_ground, g, s_disp)
+        got = entry(*args, on_ground, g, s_entry)
+        assert _exact_bits((*got, s_entry[0])) == _exact_bits((*want, s_disp[0]))
 
 
 def test_history_is_np_array_of_the_rows():
@@ -256,6 +328,44 @@ class _Recorder:
 
     def on_step(self, state, command, internals):
         self.steps.append((state.time_s, command.elevator_deg, internals))
+
+
+def test_fixed_internals_must_be_a_float64_array():
+    """A law declaring internals_names whose internals_values() is not a float64 array of one value a name is
+    refused before the flight (the loop records those values by their bytes)."""
+    from aircraft.design_plant import DesignModelPlant
+
+    class _ListInternals:
+        name, rate_hz, internals_names = "list-internals", 10.0, ("a", "b")
+
+        def __init__(self, values):
+            self.values = values
+
+        def reset(self, state, target):
+            pass
+
+        def update(self, t_s, state):
+            return Command(elevator_deg=0.0)
+
+        def internals(self):
+            return dict(zip(self.internals_names, list(self.values)))
+
+        def internals_values(self):
+            return self.values
+
+        def stats(self):
+            return {}
+
+    from landing.judge import LIMITS
+    from landing.state import LandingTarget
+
+    for values in ([1.0, 2.0], np.array([1.0, 2.0], dtype=np.float32), np.zeros(3)):
+        with pytest.raises(TypeError, match="internals_values"):
+            loop.fly(DesignModelPlant(altitude_agl_ft=100.0), _ListInternals(values), LandingTarget(1000.0),
+                     LIMITS["c182"], t_max_s=1.0)
+    res = loop.fly(DesignModelPlant(altitude_agl_ft=100.0), _ListInternals(np.array([1.0, 2.0])),
+                   LandingTarget(1000.0), LIMITS["c182"], t_max_s=1.0)
+    assert res.history["law_a"].tolist() == [1.0] * len(res.history["time_s"]) and len(res.history["time_s"]) > 5
 
 
 def test_fixed_internals_rows_make_the_same_flight_history():
