@@ -306,7 +306,8 @@ class JSBSimPlant:
         self._reads: tuple[float, ...] = ()
         self._reads_step = -1
         self._cos_h, self._sin_h = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        self._lateral_dt_s = self._lateral_every * self.dt_s
+        # lateral_update's first arguments: its update interval and the reference line (_LATERAL_READS follow)
+        self._lateral_head = (self._lateral_every * self.dt_s, self.heading_rad, self._cos_h, self._sin_h)
         # the lateral hold's gains and integral as its compiled law takes them (the integral stays the hold's)
         self._lateral_gains, self._lateral_state = self.lateral.gains.vector(), self.lateral._state
         # lateral_update's compiled function for these argument types, called without numba's per-call type
@@ -432,15 +433,16 @@ class JSBSimPlant:
         """One update of the lateral hold (every ``_lateral_every`` steps). ``on_ground``: whether a
         contact point touches now, when the caller knows it already (:meth:`advance` does); read otherwise."""
         if self._reads_step == self._steps:  # state() has read them at this step
-            n, e, vn, ve, phi, p, r, beta, vg = self._lateral_of_reads(self._reads)
+            reads = self._lateral_of_reads(self._reads)
             self._reads_step = -1
         else:
-            n, e, vn, ve, phi, p, r, beta, vg = self._read_lateral()
+            reads = self._read_lateral()
         if on_ground is None:
             on_ground = any(self.contacts())
-        # the crossrange and track error, then LateralHold's law, in one compiled call (aircraft.lateral)
-        ail, rud = self._lateral_update(self._lateral_dt_s, self.heading_rad, self._cos_h, self._sin_h, n, e, vn, ve,
-                                        phi, p, r, beta, vg, on_ground, self._lateral_gains, self._lateral_state)
+        # the crossrange and track error, then LateralHold's law, in one compiled call (aircraft.lateral):
+        # lateral_update(dt, heading, cos, sin, n, e, vn, ve, phi, p, r, beta, vg, on_ground, gains, state)
+        ail, rud = self._lateral_update(*self._lateral_head, *reads, on_ground, self._lateral_gains,
+                                        self._lateral_state)
         if ail == ail and rud == rud:  # (the law's outputs are clamped to ±1, so only NaN is not finite)
             self._w_ail(ail)
             self._w_rud(rud)
@@ -469,7 +471,9 @@ class JSBSimPlant:
         - the steps run in blocks ending at the next lateral-hold update or impairment onset. Only a
           block's first step can need the lateral hold or a new resolution of the controls (commands
           arrive between calls), so the rest are plain ``run()``s, with the thrust PI before each
-          while a thrust request is held;
+          while a thrust request is held; once nothing but the lateral hold has work left in the call
+          (high up, no onset due, no thrust request, the elevator within its range: most law periods),
+          the rest of it runs in :meth:`_plain_blocks`;
         - the contact check reads one property, the CG height, and only when contact could be near: the
           CG closes on the ground by at most dt·``MAX_CLOSING_SPEED_FPS`` a step, so a CG higher than
           ``CONTACT_CHECK_HEIGHT_FT`` + n·dt·``MAX_CLOSING_SPEED_FPS`` at the start cannot bring a contact
@@ -478,7 +482,7 @@ class JSBSimPlant:
           after every block, and after every step of a block that starts lower than that bound for its
           own steps (or at a NaN height).
         """
-        run, every, clear = self._run, self._lateral_every, CONTACT_CHECK_HEIGHT_FT
+        every, clear = self._lateral_every, CONTACT_CHECK_HEIGHT_FT
         k = start = self._steps
         end = k + n
         # the CG height, as every step's contact check reads it (state()'s read when taken at this step)
@@ -493,6 +497,10 @@ class JSBSimPlant:
                 self._write_controls()
             elif self._thrust_tracking:
                 self._thrust_step()  # all that _write_controls() would change here (see there)
+            if high and self._next_onset_step >= end and not (self._thrust_tracking or self._saturated):
+                # the rest of the call is plain (the common case: high up, no onset due, no thrust request,
+                # the elevator within its range): run() blocks with the lateral hold between them
+                return self._plain_blocks(k, end, phase) - start
             # steps in this block: to the next lateral update, to n or to the next onset (inf: none
             # pending), whichever comes first
             m = every - phase
@@ -507,18 +515,34 @@ class JSBSimPlant:
                 if taken < m:  # ground contact
                     return k - start
                 continue
-            # the common case: high up, no thrust request, the elevator within its range: m bare steps
+            # high enough for this block, no thrust request, the elevator within its range: m bare steps
+            # (m ends the block before the next lateral update)
+            k = self._plain_blocks(k, k + m, phase)
+            if not high:
+                h = self._hagl()
+                if h <= clear and self._touching():  # cannot happen within the closing-speed bound
+                    return k - start
+        return k - start
+
+    def _plain_blocks(self, k: int, end: int, phase: int) -> int:
+        """:meth:`advance`'s steps from ``k`` (lateral phase ``phase``, its first step's controls done) to
+        ``end`` when nothing but the lateral hold has work in them: plain ``run()``s to each lateral update
+        (no contact point can touch: the caller's closing-speed bound). Returns ``end``."""
+        run, every = self._run, self._lateral_every
+        m = every - phase
+        while True:
+            if end - k < m:
+                m = end - k
             for i in range(m):
                 if not run():
                     self._steps = k + i
                     raise RuntimeError("JSBSim run() returned False")
             k += m
             self._steps = k
-            if not high:
-                h = self._hagl()
-                if h <= clear and self._touching():  # cannot happen within the closing-speed bound
-                    return k - start
-        return k - start
+            if k >= end:
+                return k
+            self._lateral_step(False)  # (high up: no contact point touches)
+            m = every
 
     def _block_step_by_step(self, k: int, m: int, h: float) -> tuple[int, float]:
         """:meth:`advance`'s block of ``m`` steps from step ``k`` (CG height ``h`` before it), the block's

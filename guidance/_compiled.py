@@ -16,6 +16,13 @@ numbers where the sample had numbers.
 
 from __future__ import annotations
 
+import numpy as np
+
+
+#: the compiled functions found, by kernel and the arguments' Python types (_type_key): numba's typeof
+#: and compile() cost ≈ 0.1 ms a lookup, and a law looks its update up each time it sets it up anew
+_ENTRIES: dict = {}
+
 
 def compiled_entry(kernel, *sample_args):
     """``kernel``'s compiled function for the types of ``sample_args`` (nothing is called), or ``kernel``
@@ -23,6 +30,19 @@ def compiled_entry(kernel, *sample_args):
     compile_sig = getattr(kernel, "compile", None)
     if compile_sig is None or not hasattr(kernel, "py_func"):
         return kernel
-    from numba import typeof
+    key = (kernel, tuple(map(_type_key, sample_args)))
+    entry = _ENTRIES.get(key)
+    if entry is None:
+        from numba import typeof
 
-    return compile_sig(tuple(typeof(a) for a in sample_args))
+        entry = _ENTRIES[key] = compile_sig(tuple(typeof(a) for a in sample_args))
+    return entry
+
+
+def _type_key(a):
+    """What numba's type of an argument depends on: an array's dtype, dimensions, layout, alignment and
+    writability (numba's ``Array(dtype, ndim, layout, readonly, aligned)``); any other value's Python type."""
+    if isinstance(a, np.ndarray):
+        f = a.flags
+        return np.ndarray, a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.aligned, f.writeable
+    return type(a)

@@ -94,6 +94,25 @@ def test_advance_is_step_by_step(aircraft):
     ref.close()
 
 
+@pytest.mark.parametrize("low", [False, True])
+def test_advance_stops_at_a_failed_run(low):
+    """A JSBSim run() returning False ends advance() with RuntimeError, the plant's step count at the steps
+    that ran: high up (the plain blocks) and low (step by step), the failure inside a lateral block."""
+    plant = JSBSimPlant("c182", altitude_agl_ft=40.0 if low else 3000.0)
+    real, calls = plant._run, []
+
+    def run():
+        calls.append(1)
+        return len(calls) != 9 and real()
+
+    plant._run = run
+    plant.command(Command(elevator_deg=-2.0))
+    with pytest.raises(RuntimeError, match="returned False"):
+        plant.advance(12)
+    assert len(calls) == 9 and plant._steps == 8
+    plant.close()
+
+
 def test_make_state_is_the_dataclass():
     values = [0.1 * i - 1.0 for i in range(27)] + [True, False, True]
     values[5] = -0.0
@@ -264,6 +283,12 @@ def test_compiled_entry_is_the_dispatchers_function():
         assert entry is lateral_update
         return
     assert entry is not lateral_update
+    # looked up again for arguments of the same types: the same function (remembered); for a read-only
+    # array (another numba type): another
+    assert compiled_entry(lateral_update, *([1.5] * 13), True, g.copy(), np.ones(1)) is entry
+    ro = g.copy()
+    ro.flags.writeable = False
+    assert compiled_entry(lateral_update, *([0.0] * 13), False, ro, np.zeros(1)) is not entry
     rng = np.random.default_rng(9)
     scale = np.array([0.05, 6.0, 1.0, 1.0, 3e4, 3e3, 200.0, 200.0, 0.5, 0.3, 0.3, 0.1, 250.0])
     for k in range(300):
