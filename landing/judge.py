@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+from aircraft.units import RAD_TO_DEG
 from landing.state import AircraftState
 
 OUTCOMES = ("landed", "hard", "crash", "no-touchdown", "unreachable")
@@ -121,9 +122,10 @@ class TouchdownJudge:
             return True
         lim = self.limits
         reason = None
-        # the degree views are the state's own properties (math.degrees of the radian fields), inlined
-        phi_deg, theta_deg = math.degrees(state.phi_rad), math.degrees(state.theta_rad)
-        alpha_deg = math.degrees(state.alpha_rad)
+        # the degree views are the state's own properties (math.degrees of the radian fields), inlined:
+        # math.degrees(x) is x * (180 / π) in double precision, bit for bit
+        phi_deg, theta_deg = state.phi_rad * RAD_TO_DEG, state.theta_rad * RAD_TO_DEG
+        alpha_deg = state.alpha_rad * RAD_TO_DEG
         if state.airspeed_kcas > lim.vne_kcas:
             reason = f"overspeed {state.airspeed_kcas:.0f} KCAS > V_NE {lim.vne_kcas:.0f}"
         elif abs(phi_deg) > lim.bank_limit_deg:

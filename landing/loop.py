@@ -123,7 +123,7 @@ def fly(plant, law, target: LandingTarget, limits: AirframeLimits, *, t_max_s: f
             row = state_row()
             # the history row holds every field, so its sum tells the judge whether the state is finite
             # (AircraftState.is_finite, without fetching the fields again)
-            if observe_flight(state, finite=math.isfinite(sum(row))):
+            if observe_flight(state, math.isfinite(sum(row))):  # (finite=, given positionally)
                 break
             try:
                 command = update(state.time_s, state)
