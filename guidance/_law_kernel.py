@@ -243,15 +243,14 @@ def glide_speed(p, r, alpha, E_U, E_a, E_q, iterations):
 
 @_jit
 def polar_gamma(pp, r, U):
-    """GlidePolar.gamma_rad at density r (= ρ(h) of the polar's aircraft): L = W cos γ fixed point, 6 passes."""
+    """GlidePolar.gamma_rad at density r (= ρ(h) of the polar's aircraft): L = W cos γ fixed point, 6 passes in
+    y = tan(−γ) (cos γ = 1 / √(1 + y²)), the same operations in the same order."""
     qS = 0.5 * r * U * U * pp[1]
-    # the first pass from γ = 0, where cos γ = 1 exactly: pp[0] · 1 / qS is pp[0] / qS, bit for bit
-    CL = pp[0] / qS
-    gamma = -math.atan((pp[2] + pp[3] * (CL - pp[4]) ** 2) / CL)
-    for _ in range(5):
-        CL = pp[0] * math.cos(gamma) / qS
-        gamma = -math.atan((pp[2] + pp[3] * (CL - pp[4]) ** 2) / CL)
-    return gamma
+    y = 0.0
+    for _ in range(6):
+        CL = pp[0] / (qS * math.sqrt(1.0 + y * y))
+        y = (pp[2] + pp[3] * (CL - pp[4]) ** 2) / CL
+    return -math.atan(y)
 
 
 @_jit

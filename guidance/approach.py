@@ -88,11 +88,13 @@ class GlidePolar:
         """Flight-path angle of the steady glide at true airspeed U (rad, negative)."""
         ac = self.aircraft
         qS = 0.5 * float(ac.density_slug_ft3(h_ft)) * U_fps * U_fps * ac.wing_area_ft2
-        gamma = 0.0
-        for _ in range(6):  # L = W cos γ; a fixed point that converges in a few passes (γ ≈ 0.1 rad)
-            CL = ac.weight_lbf * math.cos(gamma) / qS
-            gamma = -math.atan((self.CD_min + self.K * (CL - self.CL_min_drag) ** 2) / CL)
-        return gamma
+        # L = W cos γ, γ = −atan(C_D / C_L): a fixed point from γ = 0 that converges in a few passes (γ ≈ 0.1
+        # rad), carried in y = C_D / C_L = tan(−γ), so that cos γ = 1 / √(1 + y²) (no trigonometry but the end)
+        y = 0.0
+        for _ in range(6):
+            CL = ac.weight_lbf / (qS * math.sqrt(1.0 + y * y))
+            y = (self.CD_min + self.K * (CL - self.CL_min_drag) ** 2) / CL
+        return -math.atan(y)
 
 
 def glide_window(polar: GlidePolar, h_ft: float, cfg: FlapConfig) -> tuple[float, float]:
