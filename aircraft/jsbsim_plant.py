@@ -311,7 +311,7 @@ class JSBSimPlant:
         # the lateral hold's gains and integral as its compiled law takes them (the integral stays the hold's)
         self._lateral_gains, self._lateral_state = self.lateral.gains.vector(), self.lateral._state
         # lateral_update's compiled function for these argument types, called without numba's per-call type
-        # dispatch (guidance._compiled: most of a 17-argument call); nothing is called here
+        # dispatch (guidance._compiled: most of a 16-argument call); nothing is called here
         self._lateral_update = compiled_entry(lateral_update, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
                                               0.0, 0.0, False, self._lateral_gains, self._lateral_state)
         self._hagl = self._r["hagl"]

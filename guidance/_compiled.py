@@ -2,7 +2,7 @@
 
 Calling a numba dispatcher types every argument (a fingerprint each), looks the types up among the
 compiled signatures and then calls that signature's compiled function. The loop's two kernels take
-many arguments (the SDRE law's update 20, the plant's lateral hold 17), so the dispatch is most of
+many arguments (the SDRE law's update 21, the plant's lateral hold 16), so the dispatch is most of
 the call: measured here, a 20-argument kernel that does nothing costs 0.91 µs through its dispatcher
 and 0.38 µs through the compiled function itself (issue 9).
 
