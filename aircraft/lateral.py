@@ -136,15 +136,9 @@ class LateralHold:
                 on_ground: bool = False) -> tuple[float, float]:
         """Return (aileron_norm, rudder_norm) in −1…1.
 
-        ``track_error_rad`` is the ground-track angle minus the reference track angle.
+        ``track_error_rad`` is the ground-track angle minus the reference track angle (the plant calls
+        :func:`lateral_update`, which computes it and the crossrange, with this hold's gains and integral).
         """
-        return self.command_positional(dt_s, crossrange_ft, track_error_rad, phi_rad, p_radps, r_radps, beta_rad,
-                                       ground_speed_fps, on_ground)
-
-    def command_positional(self, dt_s: float, crossrange_ft: float, track_error_rad: float, phi_rad: float,
-                           p_radps: float, r_radps: float, beta_rad: float, ground_speed_fps: float,
-                           on_ground: bool) -> tuple[float, float]:
-        """:meth:`command` with positional arguments in the same order (:func:`lateral_command`)."""
         return lateral_command(float(dt_s), float(crossrange_ft), float(track_error_rad), float(phi_rad),
                                float(p_radps), float(r_radps), float(beta_rad), float(ground_speed_fps),
                                bool(on_ground), self.gains.vector(), self._state)

@@ -594,7 +594,7 @@ def warm_up() -> None:
     inp = np.zeros(IN_SIZE)
     inp[IN_U] = math.nan
     w = np.zeros((3, 5, 5))
-    update(inp, np.zeros(K_SIZE), np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE),
-           np.empty(IW_SIZE, dtype=np.int64))
-    update_from(0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 1.0, 0.0, inp, np.zeros(K_SIZE),
-                np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE), np.empty(IW_SIZE, dtype=np.int64))
+    rest = (np.zeros(K_SIZE), np.zeros(S_SIZE), w, w.copy(), np.zeros(OUT_SIZE), np.empty(W_SIZE),
+            np.empty(IW_SIZE, dtype=np.int64))
+    update(inp, *rest)
+    update_from(0.0, math.nan, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False, 1.0, 0.0, inp, *rest)

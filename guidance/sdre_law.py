@@ -104,7 +104,7 @@ class SDRELawConfig:
 
 class _SDREReporting:
     """The protocol's reporting half, shared by both SDRE laws: ``_internals``, ``_stats``, ``_sdre``
-    (SDREPathLaw, whose internals have fixed names, keeps their values as a list and gives its own
+    (SDREPathLaw, whose internals have fixed names, keeps their values as a float64 array and gives its own
     ``internals()``)."""
 
     _counts = None  # SDREPathLaw: the compiled update's counts (guidance._path_kernel N_*)
