@@ -25,6 +25,15 @@ Elevator stuck, engine running: the surface sets the speed, so the baseline
 flies the same glide line with the throttle (power for flight path, γ_c from the
 line, PI on γ), and flares by holding the sink-rate schedule with power.
 
+On the 3-D path (``path``: :class:`BaselinePath`, the planner and navigator the SDRE flies,
+:mod:`guidance.navigation`): the same laws with the plan's references. The bank is the navigator's L1 command;
+before the final the speed target rises with the energy above the plan's, V_c = V_bg + K_path·(E − E_key −
+E_to_go) (E the specific energy, main wheels above the field + V²/2g; E_to_go what the rest of the planned path
+costs; E relative to the mean wind, the navigator's), limited to [V_bg, V_max]; on the final (from the plan's key point) the height line is the plan's, from the
+key point to the flare gate, and the speed target blends to the plan's approach speed as above but from the key
+point's height; the plan's flap
+is set on the final once below its extension speed.
+
 Signals read from :class:`core.state.AircraftState` only.
 """
 
@@ -33,8 +42,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from core.errors import LawFailure
 from core.state import AircraftState, Command, LandingTarget
 from core.units import RAD_TO_DEG
+from guidance.navigation import Navigator, PathGuidance
 
 
 @dataclass(frozen=True)
@@ -67,17 +78,52 @@ class BaselineGains:
     ki_gamma_thr: float = 0.02  # throttle per deg·s
 
 
+@dataclass(frozen=True)
+class BaselinePath:
+    """The 3-D path for the baseline: the planner's options, its polars and flap settings (the SDRE's:
+    :func:`guidance.navigation.plan_path`), the one flap setting to fly if held (None: the planner's choice)."""
+
+    guidance: PathGuidance
+    polars: dict
+    flaps: tuple
+    flaps_deg: float | None = None
+    g_fps2: float = 32.174
+
+    def plan(self, state: AircraftState, target: LandingTarget, flare_height_ft: float, *, explain: bool = True):
+        """The plan from ``state`` to ``target`` (a :class:`~guidance.navigation.PathPlan`) or why there is none."""
+        return self.guidance.plan(self.polars, self.flaps, state, target, flaps_deg=self.flaps_deg,
+                                  flare_height_ft=flare_height_ft, explain=explain)
+
+
 @dataclass
 class BaselineLaw:
-    """Speed-on-elevator glide plus sink-rate flare (engine out), or power-for-path (elevator stuck)."""
+    """Speed-on-elevator glide plus sink-rate flare (engine out), or power-for-path (elevator stuck); straight
+    ahead, or on the 3-D path (``path``)."""
 
     gains: BaselineGains = field(default_factory=BaselineGains)
     elevator_stuck: bool = False
     rate_hz: float = 10.0
     name: str = "baseline"
+    path: BaselinePath | None = None
+
+    def __post_init__(self):
+        self.nav: Navigator | None = None
 
     def reset(self, state: AircraftState, target: LandingTarget) -> None:
         g = self.gains
+        self.nav = None
+        if self.path is not None:
+            if self.elevator_stuck:
+                raise LawFailure("baseline on the 3-D path flies the elevator; with it held, straight ahead only")
+            plan = self.path.plan(state, target, g.flare_height_ft)
+            if isinstance(plan, str):
+                raise LawFailure(plan)
+            self.nav = Navigator(self.path.guidance, g.flare_height_ft)
+            self.nav.reset(state, target, plan)
+            a = plan.approach
+            self._final = (a.x_key_ft, a.h_key_ft, a.x_gate_ft, a.h_flare_ft, a.E_key_ft)
+            self._v_app_kcas, self._v_fe_kcas = a.config.v_approach_kcas, a.config.v_flap_extend_kcas
+            self._flaps_plan, self._flap_cmd = a.config.flaps_deg, None
         self.target = target
         self.h0_ft = state.wheel_height_ft
         self.x0_ft = state.downrange_ft
@@ -100,6 +146,18 @@ class BaselineLaw:
         frac = (downrange_ft - self.x0_ft) / (self.x_aim_ft - self.x0_ft)
         return g.flare_height_ft + (self.h0_ft - g.flare_height_ft) * max(0.0, 1.0 - frac)
 
+    def _on_path(self, t_s: float, s: AircraftState, h: float) -> tuple[float, float]:
+        """The 3-D path's step (module docstring): (the height line's height or the height itself before the
+        final, the height error's stand-in for the speed target: the energy above the plan's or h − h_line)."""
+        nav = self.nav
+        nav.update(t_s, s, self.path.g_fps2)
+        if not nav.nav.final:
+            return h, nav.energy_error_ft()
+        x_key, h_key, x_gate, h_gate, _E_key = self._final
+        x = float(nav.nav.x_equiv_ft)
+        h_line = h_gate + (h_key - h_gate) * max(0.0, (x_gate - x) / (x_gate - x_key))
+        return h_line, h - h_line
+
     def update(self, t_s: float, s: AircraftState) -> Command:
         g = self.gains
         dt = max(t_s - self.last_t, 1e-3)
@@ -107,7 +165,15 @@ class BaselineLaw:
         self.v_dot += (((v - self.last_v) / dt) - self.v_dot) * min(1.0, dt / 1.0)  # 1 s low-pass
         self.last_v, self.last_t = v, t_s
         h = s.wheel_height_ft
-        h_path = self.path_height_ft(s.downrange_ft)
+        v_app, h_app = g.v_approach_kcas, g.approach_height_ft
+        if self.nav is not None:
+            h_path, excess = self._on_path(t_s, s, h)
+            v_app, h_app = self._v_app_kcas, self._final[1]  # the plan's approach speed, from its key point
+            if self._flap_cmd is None and self._flaps_plan > 0 and self.nav.nav.final and v <= self._v_fe_kcas:
+                self._flap_cmd = self._flaps_plan
+        else:
+            h_path = self.path_height_ft(s.downrange_ft)
+            excess = h - h_path
 
         if not self.flaring and h <= g.flare_height_ft:
             self.flaring = True
@@ -129,11 +195,11 @@ class BaselineLaw:
                     theta_c = floor
             v_c = None
         else:
-            v_c = g.v_best_glide_kcas + g.k_path_kt_per_ft * (h - h_path)
+            v_c = g.v_best_glide_kcas + g.k_path_kt_per_ft * excess
             v_c = min(max(v_c, g.v_best_glide_kcas), g.v_max_kcas)
-            if h < g.approach_height_ft:
-                blend = max(0.0, (h - g.flare_height_ft) / (g.approach_height_ft - g.flare_height_ft))
-                v_c = g.v_approach_kcas + blend * (v_c - g.v_approach_kcas)
+            if h < h_app:
+                blend = max(0.0, (h - g.flare_height_ft) / (h_app - g.flare_height_ft))
+                v_c = v_app + blend * (v_c - v_app)
             ev = v - v_c
             theta_c_unlim = self.theta_i + g.k_v * ev + g.k_vd * self.v_dot
             if g.pitch_min_deg < theta_c_unlim < g.pitch_max_deg:  # anti-windup
@@ -150,6 +216,13 @@ class BaselineLaw:
         self._internals = {"theta_c_deg": theta_c, "h_path_ft": h_path, "flaring": float(self.flaring)}
         if v_c is not None:
             self._internals["v_c_kcas"] = v_c
+        if self.nav is not None:
+            nv = self.nav.nav
+            bank_deg = float(nv.bank_cmd_rad) * RAD_TO_DEG
+            self._internals.update(bank_cmd_deg=bank_deg, energy_error_ft=excess, along_ft=float(nv.along_ft),
+                                   cross_ft=float(nv.cross_ft), energy_to_go_ft=float(nv.energy_to_go_ft),
+                                   wind_n_fps=float(nv.wn_fps), wind_e_fps=float(nv.we_fps))
+            return Command(elevator_deg=delta_e, flaps_deg=self._flap_cmd, bank_deg=bank_deg)
         return Command(elevator_deg=delta_e)
 
     def _thrust_mode(self, dt: float, s: AircraftState, h: float, h_path: float) -> Command:
@@ -171,4 +244,4 @@ class BaselineLaw:
         return dict(self._internals)
 
     def stats(self) -> dict[str, float]:
-        return {}
+        return self.nav.stats() if self.nav is not None else {}

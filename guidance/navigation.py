@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from core.jit import fields_of, kernel, record_dtype
+from core.errors import InputError, finite
+from core.jit import as_record, fields_of, kernel, record, record_dtype
 from guidance import glide_path as gp
 from guidance.approach import ApproachPlan, final_approach, polar_gamma, polar_gamma_turn, tas
 from guidance.wind import WIND, air_velocity_ne, wind_update
@@ -51,24 +52,38 @@ NAV = record_dtype([
     ("short_plans", int), ("approx_plans", int), ("kept_plans", int),
     # outputs
     ("bank_cmd_rad", float), ("x_equiv_ft", float), ("along_ft", float), ("cross_ft", float),
-    ("energy_to_go_ft", float), ("wn_fps", float), ("we_fps", float), ("status", int)])
+    ("energy_to_go_ft", float), ("wn_fps", float), ("we_fps", float), ("energy_ft", float), ("status", int)])
 
 
 @kernel
-def nav_update(rec, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, E, h_agl):
+def nav_update(rec, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, hw, sink, g):
     """:func:`nav_step` of ``rec[0]``: the entry from Python."""
-    return nav_step(rec[0], t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, E, h_agl)
+    return nav_step(rec[0], t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, hw, sink, g)
 
 
 @kernel
-def nav_step(r, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, E, h_agl):
+def mean_air_energy(hw, vg_x, vg_y, sink, wn, we, g):
+    """The specific energy (ft) relative to the mean wind (wn, we): main-wheel height hw plus the kinetic energy of
+    the ground velocity (vg_x, vg_y, −sink) less the wind. In a steady wind it is hw + V²/2g of the true airspeed;
+    in turbulence it leaves out the gusts, whose airspeed is not energy the glide keeps (a 5 ft/s gust at 150 ft/s
+    would be 23 ft of it)."""
+    vx, vy = vg_x - wn, vg_y - we
+    return hw + (vx * vx + vy * vy + sink * sink) / (2.0 * g)
+
+
+@kernel
+def nav_step(r, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, hw, sink, g):
     """One step (module docstring) of the navigator ``r`` (a :data:`NAV` record) from the measurements at t:
     position (x, y) and ground velocity (vg_x, vg_y) in the track frame (ft, ft/s), true airspeed V, α, β,
-    attitude φ, θ, ψ (ψ from the initial track), specific energy E (main wheels above the field + V²/2g, ft) and
-    the CG height (ft). Returns the last plan's status."""
+    attitude φ, θ, ψ (ψ from the initial track), the main wheels' height above the field hw (ft), the sink rate
+    (ft/s), gravity g. The energy it plans and flies on is :func:`mean_air_energy` in its wind estimate (output
+    ``energy_ft``). Returns the last plan's status."""
     p = r.path
     wn, we = wind_update(r.wind, t, V, alpha, beta, phi, theta, psi, vg_x, vg_y)
     r.wn_fps, r.we_fps = wn, we
+    E = mean_air_energy(hw, vg_x, vg_y, sink, wn, we, g)
+    r.energy_ft = E
+    h_agl = hw
     # the air velocity's direction: the heading the planner starts from
     an, ae = vg_x - wn, vg_y - we
     psi_air = math.atan2(ae, an) if an * an + ae * ae > 1.0 else psi
@@ -88,8 +103,15 @@ def nav_step(r, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, E, h_agl):
         if replan and p.has_plan and p.status != gp.SHORT and not off:
             # a feasible plan is not given up for one that finds no energy: replanned from where the aircraft
             # heads away from the key point (in a loop, say) even the shortest path can cost more than is left,
-            # while the plan being flown still gets there; it is kept, and asked again at the next replan
+            # while the plan being flown still gets there; it is kept, and asked again at the next replan. Asked
+            # in the wind the replan would plan in: on the final's entry circle, a few feet inside or outside it,
+            # the shortest Dubins path to the key point jumps by a whole loop (the aircraft's turning circle and
+            # the entry circle nearly coincide, and the word's first arc turns to the direction of their tiny
+            # offset), and which way it jumps can hang on a hundredth of a foot per second of the wind estimate
+            wn0, we0 = p.wn_fps, p.we_fps
+            p.wn_fps, p.we_fps = wn, we
             direct = gp.path_to_key(p, x, y, psi_air, 0, 0.0)
+            p.wn_fps, p.we_fps = wn0, we0
             if E - p.E_key_ft < direct[13]:
                 replan = False
                 r.kept_plans += 1
@@ -135,6 +157,121 @@ def nav_step(r, t, x, y, vg_x, vg_y, V, alpha, beta, phi, theta, psi, E, h_agl):
         r.energy_to_go_ft = gp.energy_to_go(p, s)
         r.x_equiv_ft = r.x_key_ft - r.energy_to_go_ft / p.tan_s
     return r.status
+
+
+# ------------------------------------------------------------------------------ the options, and a navigator for Python laws
+@dataclass(frozen=True)
+class PathGuidance:
+    """The 3-D path's options, for every law that flies it (the SDRE's :class:`guidance.sdre_path.SDREPathConfig`,
+    the classical baseline's :class:`guidance.baseline.BaselineLaw`).
+
+    Planning (:func:`plan_path`): the final from ``h_key_ft`` (main-wheel height), turns planned at
+    ``bank_plan_deg``, the glide at the setting's slowest glide speed plus ``glide_margin_kt``, at most
+    ``loops_max`` loops; ``float_short_ft``: how much less than the flap table's float the law's flare floats at
+    the end of this final. Flying (:func:`nav_step`): replanned every ``replan_s`` when the energy leaves
+    ±``energy_band_ft``; L1 guidance of period ``L1_period_s`` and damping ``L1_damping``; the bank within
+    ``bank_max_deg``, ``bank_low_deg`` below ``low_height_ft``, ``bank_flare_deg`` in the flare; the wind estimated
+    with time constant ``wind_tau_s``.
+    """
+
+    h_key_ft: float = 800.0  # the final starts here, so that it is stabilized by 500 ft
+    bank_plan_deg: float = 25.0
+    bank_max_deg: float = 35.0  # (the inner loop's overshoot stays below 45)
+    bank_low_deg: float = 15.0
+    low_height_ft: float = 300.0
+    bank_flare_deg: float = 5.0
+    replan_s: float = 1.0
+    energy_band_ft: float = 40.0
+    L1_period_s: float = 20.0
+    L1_damping: float = 0.75
+    wind_tau_s: float = 10.0
+    glide_margin_kt: float = 0.0
+    loops_max: int = 40
+    float_short_ft: float = 0.0
+
+    def __post_init__(self):
+        for name in ("h_key_ft", "bank_plan_deg", "bank_max_deg", "bank_low_deg", "bank_flare_deg", "replan_s",
+                     "L1_period_s", "L1_damping", "wind_tau_s", "low_height_ft"):
+            finite(name, getattr(self, name), lo=0.0, lo_open=True)
+        finite("glide_margin_kt", self.glide_margin_kt, lo=0.0)
+        finite("energy_band_ft", self.energy_band_ft, lo=0.0)
+        finite("float_short_ft", self.float_short_ft, lo=-1000.0, hi=1000.0)
+        if not self.bank_plan_deg <= self.bank_max_deg < 90.0:
+            raise InputError("bank_plan_deg", self.bank_plan_deg, f"at most bank_max_deg = {self.bank_max_deg} < 90")
+
+    def plan(self, polars: dict, flaps: tuple, state, target, *, flaps_deg: float | None, flare_height_ft: float,
+             explain: bool = True) -> PathPlan | str:
+        """:func:`plan_path` with these options, in the wind the aircraft measures in ``state``."""
+        return plan_path(polars, flaps, state, target, flaps_deg=flaps_deg, h_key_ft=self.h_key_ft,
+                         h_flare_ft=flare_height_ft, bank_plan_deg=self.bank_plan_deg,
+                         glide_margin_kt=self.glide_margin_kt, loops_max=self.loops_max,
+                         wind_ne_fps=measured_wind(state, target), float_short_ft=self.float_short_ft,
+                         explain=explain)
+
+
+def reset_nav(nav: np.ndarray, guidance: PathGuidance, plan: PathPlan, t_s: float, flare_height_ft: float) -> None:
+    """A :data:`NAV` record ``nav`` (one element) set for a flight: the plan's first path, the wind estimator,
+    ``guidance``'s limits; the first update at ``t_s`` replans in the wind measured then."""
+    nav[...] = 0
+    nav["path"] = plan.path
+    nav["wind"]["tau_s"] = guidance.wind_tau_s
+    nv = fields_of(as_record(nav))
+    nv.replan_s, nv.energy_band_ft = guidance.replan_s, guidance.energy_band_ft
+    nv.L1_ft = guidance.L1_damping * guidance.L1_period_s * plan.V_plan_fps / math.pi  # Park, Deyst & How: ζ P V / π
+    nv.bank_max_rad, nv.bank_low_rad = math.radians(guidance.bank_max_deg), math.radians(guidance.bank_low_deg)
+    nv.bank_flare_rad, nv.low_height_ft = math.radians(guidance.bank_flare_deg), guidance.low_height_ft
+    nv.flare_height_ft = flare_height_ft
+    nv.x_key_ft, nv.x_aim_ft = plan.approach.x_key_ft, plan.approach.x_target_ft
+    nv.t_next_s = t_s
+    nv.status = plan.status
+
+
+def nav_inputs(state, frame_heading_rad: float) -> tuple:
+    """:func:`nav_update`'s measurements from ``state`` after ``t``: (x, y, vg_x, vg_y, V, α, β, φ, θ, ψ) in the
+    track frame of heading ``frame_heading_rad``."""
+    gs, trk = state.ground_speed_fps, state.track_rad - frame_heading_rad
+    return (state.downrange_ft, state.crossrange_ft, gs * math.cos(trk), gs * math.sin(trk), state.airspeed_tas_fps,
+            state.alpha_rad, state.beta_rad, state.phi_rad, state.theta_rad, state.psi_rad - frame_heading_rad)
+
+
+class Navigator:
+    """The navigator of a law written in Python (the SDRE's compiled update steps its own record inside its own):
+    its :data:`NAV` record, reset for a plan and stepped from the state."""
+
+    def __init__(self, guidance: PathGuidance, flare_height_ft: float):
+        self.guidance, self.flare_height_ft = guidance, flare_height_ft
+        self.rec = record(NAV)
+        self.nav = fields_of(as_record(self.rec))
+        self.plan: PathPlan | None = None
+
+    def reset(self, state, target, plan: PathPlan) -> None:
+        self.plan = plan
+        self._h0 = math.radians(target.frame_heading_deg)
+        reset_nav(self.rec, self.guidance, plan, state.time_s, self.flare_height_ft)
+
+    def update(self, t_s: float, state, g_fps2: float) -> int:
+        """One step at ``t_s``; the outputs are the record's (``self.nav``: bank_cmd_rad, x_equiv_ft, final,
+        energy_ft, energy_to_go_ft, ...)."""
+        return int(nav_update(self.rec, t_s, *nav_inputs(state, self._h0), state.wheel_height_ft,
+                              state.sink_rate_fps, g_fps2))
+
+    def energy_error_ft(self) -> float:
+        """The energy above the plan's (+ high): before the final, E − E_key − the plan's energy to go (E the
+        navigator's, :func:`mean_air_energy`); on the final, 0 (the law flies its final line)."""
+        nv = self.nav
+        return 0.0 if nv.final else float(nv.energy_ft) - float(nv.path.E_key_ft) - float(nv.energy_to_go_ft)
+
+    def stats(self) -> dict[str, float]:
+        return nav_stats(self.nav, self.plan)
+
+
+def nav_stats(nv, plan: PathPlan) -> dict[str, float]:
+    """A flight's navigation counters and first plan (``nv``: the fields of its :data:`NAV` record)."""
+    return dict(plan_replans=float(nv.replans), plan_short=float(nv.short_plans),
+                plan_approximate=float(nv.approx_plans), plan_kept=float(nv.kept_plans),
+                plan_V_kcas=plan.V_plan_kcas, plan_needed_ft=plan.needed_ft, plan_reach_ft=plan.reach_ft,
+                plan_loops_first=float(fields_of(plan.path).k),
+                wind_estimate_n_fps=float(nv.wn_fps), wind_estimate_e_fps=float(nv.we_fps))
 
 
 # ------------------------------------------------------------------------------ planning before flight (Python)

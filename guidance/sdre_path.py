@@ -50,9 +50,9 @@ from core.jit import as_record, fields_of, kernel, record, record_dtype, slots
 from core.state import AircraftState, Command, LandingTarget
 from core.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import glide_path, riccati
-from guidance.approach import (POLAR, ApproachPlan, final_approach, plan_approach, polar_density, polar_gamma,
-                               polar_gamma_mean, polar_gamma_turn, tas)
-from guidance.navigation import NAV, PathPlan, measured_wind, nav_step, plan_path
+from guidance.approach import (POLAR, ApproachPlan, final_approach, plan_approach, polar_best_glide_tas,
+                               polar_density, polar_gamma, polar_gamma_mean, polar_gamma_turn, tas)
+from guidance.navigation import NAV, PathGuidance, PathPlan, nav_stats, nav_step, reset_nav
 from guidance.observer import estimate, observer_dtype, observer_record, observer_step
 from guidance.roots import RTOL, brentq_for
 
@@ -61,6 +61,11 @@ STATE_SCALE = (100.0, 0.1, 0.1, 1000.0, 0.1)
 #: the observer's channels: rows U̇, α̇, q̇ with bases [1, α], [1, α, q], [1, α, q] (:func:`basis`)
 OBSERVER_ROWS, OBSERVER_SIZES = (0, 1, 2), (2, 3, 3)
 N_W = sum(OBSERVER_SIZES)
+
+#: the SDRE's 3-D path: its final's flare floats less than the flap table's float_ft (measured on straight finals):
+#: its touchdowns fell 187 ft short of the aim point (median of 65 c182 landings, 3000/5000 ft, sites all round,
+#: 2026-12-21, before this correction)
+SDRE_PATH_GUIDANCE = PathGuidance(float_short_ft=187.0)
 
 #: what the law reports (``internals()``), in the order of ``internals_values()``
 INTERNALS = ("tau_s", "gamma_c_deg", "U_ref_fps", "theta_ref_deg", "elevator_ref_deg", "elevator_ad_deg",
@@ -82,13 +87,11 @@ class SDREPathConfig:
     the planner's glides (reach, speeds, final angle). flaps_deg: fly this one setting (None: the planner
     chooses; a stuck flap sets it).
 
-    guidance: ``"path"`` — the 3-D path to the runway (:mod:`guidance.navigation`: replanned every
-    ``replan_s``, banks up to ``bank_plan_deg`` planned, ``bank_max_deg`` at most, ``bank_low_deg`` below
-    ``low_height_ft``, ``bank_flare_deg`` in the flare; L1 guidance of period ``L1_period_s`` and damping
-    ``L1_damping``; the wind estimated with time constant ``wind_tau_s``; the glide planned at the setting's
-    slowest glide speed plus ``glide_margin_kt``, clean unless the flap is stuck; the flap comes on the final,
-    from ``h_key_path_ft``); ``"straight"`` — Paper I's
-    issue: straight ahead along the initial track, the plant's line hold lateral, the final from ``h_key_ft``.
+    guidance: ``"path"`` — the 3-D path to the runway (:mod:`guidance.navigation`, with the options ``path``,
+    a :class:`~guidance.navigation.PathGuidance`: :data:`SDRE_PATH_GUIDANCE` by default; the glide clean unless
+    the flap is stuck, the flap on the final from its key point, the final flown in V_app − ``final_slow_kt`` …
+    + ``final_fast_kt``); ``"straight"`` — Paper I's issue: straight ahead along the initial track, the plant's
+    line hold lateral, the final from ``h_key_ft``.
     """
 
     models: dict
@@ -114,35 +117,18 @@ class SDREPathConfig:
     elevator_min_deg: float = -28.0
     elevator_max_deg: float = 23.0
     guidance: str = "straight"
-    h_key_path_ft: float = 800.0  # the final starts here, so that it is stabilized by 500 ft
-    bank_plan_deg: float = 25.0
-    bank_max_deg: float = 35.0  # (the inner loop's overshoot stays below 45)
-    bank_low_deg: float = 15.0
-    low_height_ft: float = 300.0
-    bank_flare_deg: float = 5.0
-    replan_s: float = 1.0
-    energy_band_ft: float = 40.0
-    L1_period_s: float = 20.0
-    L1_damping: float = 0.75
-    wind_tau_s: float = 10.0
-    glide_margin_kt: float = 0.0
-    loops_max: int = 40
+    path: PathGuidance = None  # the 3-D path's options (guidance "path"); None: SDRE_PATH_GUIDANCE
     final_slow_kt: float = 3.0  # the 3-D path's final: its speed band about V_app (within the stabilized −5/+15)
     final_fast_kt: float = 12.0
-    # the 3-D final's flare floats this much less than the flap table's float_ft (measured on straight finals): its
-    # touchdowns fell 187 ft short of the aim point (median of 65 c182 landings, 3000/5000 ft, sites all round,
-    # 2026-12-21, before this correction)
-    path_float_short_ft: float = 187.0
 
     def __post_init__(self):
         choice("guidance", self.guidance, GUIDANCE)
-        for name in ("h_key_path_ft", "bank_plan_deg", "bank_max_deg", "bank_low_deg", "bank_flare_deg", "replan_s",
-                     "L1_period_s", "L1_damping", "wind_tau_s", "low_height_ft"):
-            finite(name, getattr(self, name), lo=0.0, lo_open=True)
-        finite("glide_margin_kt", self.glide_margin_kt, lo=0.0)
-        finite("path_float_short_ft", self.path_float_short_ft, lo=-1000.0, hi=1000.0)
-        if not self.bank_plan_deg <= self.bank_max_deg < 90.0:
-            raise InputError("bank_plan_deg", self.bank_plan_deg, f"at most bank_max_deg = {self.bank_max_deg} < 90")
+        if self.path is None:
+            object.__setattr__(self, "path", SDRE_PATH_GUIDANCE)
+        if not isinstance(self.path, PathGuidance):
+            raise InputError("path", self.path, "a guidance.navigation.PathGuidance")
+        finite("final_slow_kt", self.final_slow_kt, lo=0.0)
+        finite("final_fast_kt", self.final_fast_kt, lo=0.0)
         for name in ("Q_diag", "flare_Q_diag", "K2_diag"):
             v = getattr(self, name)
             if len(v) != 5:
@@ -311,11 +297,12 @@ def divided_difference_sdc(mp, L, x, x_ref, de, rel_step, A):
 
 # ------------------------------------------------------------------------------ the update
 @kernel
-def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load, q_ref):
+def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load, q_ref, E_ft):
     """One update (module docstring) from the measured state: U (TAS ft/s), α, q, h (CG above the field),
     θ; hw the main-wheel height (ft), X downrange (ft), gs ground speed, sink rate (ft/s); n_load, q_ref: the
     load factor 1/cos φ and the pitch rate g sin φ tan φ / U of the coordinated turn the aircraft is in (1 and 0
-    straight: the glide and its reference are the turn's); ``flaps_pending``:
+    straight: the glide and its reference are the turn's); E_ft: the specific energy the energy lines are flown
+    on (NaN: hw + U²/2g; on the 3-D path, :func:`update_path`'s, relative to the mean wind); ``flaps_pending``:
     the design model still waits for the planned flap. Returns :data:`OK` (committed: the command is
     ``law.elevator_deg``), :data:`NEEDS_COLD` / :data:`NEEDS_REFERENCE` (the Riccati step of this phase is to
     be done by the solver's Python side, then :func:`finish`), or a failure (:data:`FAILURES`), with nothing
@@ -351,7 +338,7 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
     if not f_B(mp, x, 0.0, L.dd[4], L.f, L.b):
         return 4
     gs = max(gs, 1.0)
-    E = hw + x[0] * x[0] / (2.0 * g)
+    E = hw + x[0] * x[0] / (2.0 * g) if math.isnan(E_ft) else E_ft
     if not flaring and hw <= L.h_flare_ft:
         flaring = True
         theta0 = x[4]
@@ -389,16 +376,32 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
         U_lo, U_hi = v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma
         # the speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper)
         rho_p = polar_density(pp, x[3] + L.field_elevation_ft)
-        g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
-        g_hi = polar_gamma_turn(pp, rho_p, U_hi, n_load) - gamma_c
-        if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
-            U_c = U_lo
-        elif g_hi >= 0.0:  # even the fastest is shallower
-            U_c = U_hi
+        U_best = polar_best_glide_tas(pp, rho_p, n_load)
+        if final and L.final_line and U_lo < U_best:
+            # the 3-D path's final is planned at V_app, below the flattest glide: flown on the back side of the
+            # polar, [U_lo, U_best] (slower is steeper); low, it speeds up to the flattest glide, not down
+            U_best = U_hi if U_hi < U_best else U_best
+            g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
+            g_best = polar_gamma_turn(pp, rho_p, U_best, n_load) - gamma_c
+            if g_best <= 0.0:  # even the flattest glide is steeper than asked
+                U_c = U_best
+            elif g_lo >= 0.0:  # even the slowest is shallower
+                U_c = U_lo
+            else:
+                st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_best, g_lo, g_best, 1e-3, RTOL, 100)
+                if st:
+                    return 6
         else:
-            st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_hi, g_lo, g_hi, 1e-3, RTOL, 100)
-            if st:
-                return 6
+            g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
+            g_hi = polar_gamma_turn(pp, rho_p, U_hi, n_load) - gamma_c
+            if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
+                U_c = U_lo
+            elif g_hi >= 0.0:  # even the fastest is shallower
+                U_c = U_hi
+            else:
+                st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_hi, g_lo, g_hi, 1e-3, RTOL, 100)
+                if st:
+                    return 6
         # the (learned) equilibrium glide at U_c: its α where U(α) = U_c, or the end of [-0.08, 0.3] nearer
         args = (mp, rho, L, o, U_c, n_load)
         lo, hi = -0.08, 0.3
@@ -546,8 +549,7 @@ def update_path(rec, t, U, alpha, q, h, theta, hw, gs, sink, flaps_pending, x, y
     track. The navigator's outputs are reported after the law's (:data:`NAV_INTERNALS`)."""
     r = rec[0]
     L, nv = r.law, r.nav
-    E = hw + U * U / (2.0 * r.model.g_fps2)
-    nav_step(nv, t, x, y, vg_x, vg_y, U, alpha, beta, phi, theta, psi, E, hw)
+    nav_step(nv, t, x, y, vg_x, vg_y, U, alpha, beta, phi, theta, psi, hw, sink, r.model.g_fps2)
     out = L.out
     out[OUT.bank_cmd_deg] = nv.bank_cmd_rad * RAD_TO_DEG
     out[OUT.along_ft] = nv.along_ft
@@ -561,7 +563,9 @@ def update_path(rec, t, U, alpha, q, h, theta, hw, gs, sink, flaps_pending, x, y
     c_phi = max(math.cos(phi), 0.5)
     n_load = 1.0 / c_phi
     q_ref = r.model.g_fps2 * math.sin(phi) * math.sin(phi) / (c_phi * max(U, 1.0))
-    return update(rec, t, U, alpha, q, h, theta, hw, nv.x_equiv_ft, gs, sink, flaps_pending, n_load, q_ref)
+    # (the energy lines flown on the navigator's energy, relative to the mean wind)
+    return update(rec, t, U, alpha, q, h, theta, hw, nv.x_equiv_ft, gs, sink, flaps_pending, n_load, q_ref,
+                  nv.energy_ft)
 
 
 @kernel
@@ -621,11 +625,8 @@ class SDREPathLaw:
         along the runway's bearing, a few more plans)."""
         c = self.config
         if self.path_guidance:
-            return plan_path(c.polars, c.flaps, state, target, flaps_deg=c.flaps_deg, h_key_ft=c.h_key_path_ft,
-                             h_flare_ft=c.flare_height_ft, bank_plan_deg=c.bank_plan_deg,
-                             glide_margin_kt=c.glide_margin_kt, loops_max=c.loops_max,
-                             wind_ne_fps=measured_wind(state, target), float_short_ft=c.path_float_short_ft,
-                             explain=explain)
+            return c.path.plan(c.polars, c.flaps, state, target, flaps_deg=c.flaps_deg,
+                               flare_height_ft=c.flare_height_ft, explain=explain)
         return plan_approach(c.polars, c.flaps, x_ft=state.downrange_ft, h_wheel_ft=state.wheel_height_ft,
                              U_fps=state.airspeed_tas_fps, x_target_ft=target.downrange_ft,
                              h_key_ft=c.h_key_ft, h_flare_ft=c.flare_height_ft, flaps_deg=c.flaps_deg,
@@ -688,19 +689,8 @@ class SDREPathLaw:
 
     def _reset_path(self, state: AircraftState, target: LandingTarget, plan: PathPlan) -> None:
         """The navigator's record for the 3-D flight: the first plan's path, the wind estimator, the limits."""
-        c, nav = self.config, self.rec["nav"]
-        nav[...] = 0
-        nav["path"] = plan.path
-        nav["wind"]["tau_s"] = c.wind_tau_s
-        nv = self.nav
-        nv.replan_s, nv.energy_band_ft = c.replan_s, c.energy_band_ft
-        nv.L1_ft = c.L1_damping * c.L1_period_s * plan.V_plan_fps / math.pi  # Park, Deyst & How: L1 = ζ P V / π
-        nv.bank_max_rad, nv.bank_low_rad = math.radians(c.bank_max_deg), math.radians(c.bank_low_deg)
-        nv.bank_flare_rad, nv.low_height_ft = math.radians(c.bank_flare_deg), c.low_height_ft
-        nv.flare_height_ft = c.flare_height_ft
-        nv.x_key_ft, nv.x_aim_ft = plan.approach.x_key_ft, plan.approach.x_target_ft
-        nv.t_next_s = state.time_s  # replan at the first update, in the wind measured then
-        nv.status = plan.status
+        c = self.config
+        reset_nav(self.rec["nav"], c.path, plan, state.time_s, c.flare_height_ft)
         self._h0_rad = math.radians(target.frame_heading_deg)
 
     def _set_setting(self, flaps_deg: float) -> None:
@@ -728,7 +718,7 @@ class SDREPathLaw:
         else:
             status = update(self.rec, t_s, s.airspeed_tas_fps, s.alpha_rad, s.q_radps, s.altitude_agl_ft,
                             s.theta_rad, s.wheel_height_ft, s.downrange_ft, s.ground_speed_fps, s.sink_rate_fps,
-                            pending, 1.0, 0.0)
+                            pending, 1.0, 0.0, math.nan)
         if status in (NEEDS_COLD, NEEDS_REFERENCE):  # the solver's Python side, then the rest of the update
             solver = self.flare if self._s_flaring[0] else self.main
             try:
@@ -773,11 +763,5 @@ class SDREPathLaw:
         s.update(updates=float(L.updates), elevator_saturated=float(L.saturated),
                  learned_trim_fallbacks=float(L.trim_fallbacks))
         if self.path_guidance and self.plan is not None:
-            nv = self.nav
-            s.update(plan_replans=float(nv.replans), plan_short=float(nv.short_plans),
-                     plan_approximate=float(nv.approx_plans), plan_kept=float(nv.kept_plans),
-                     plan_V_kcas=self.path_plan.V_plan_kcas,
-                     plan_needed_ft=self.path_plan.needed_ft, plan_reach_ft=self.path_plan.reach_ft,
-                     plan_loops_first=float(fields_of(self.path_plan.path).k),
-                     wind_estimate_n_fps=float(nv.wn_fps), wind_estimate_e_fps=float(nv.we_fps))
+            s.update(nav_stats(self.nav, self.path_plan))
         return s

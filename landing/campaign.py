@@ -31,6 +31,7 @@ File layout (all keys optional except the grids)::
     [dispersion]                        # JSBSim aircraft only; each value fixed, or drawn per seed
     wind_speed_kt = {uniform = [0, 15]} # number | {uniform = [lo, hi]} | {normal = [mean, sd]} | {choice = [...]}
     wind_from_deg = {uniform = [0, 360]}
+    wind_profile = "power:0.143"        # uniform (default) | power[:ALPHA] | log[:Z0_FT]: the wind speed is then at 10 m
     turbulence = "light"                # none | light | moderate | severe | {model = "milspec"|"tustin", severity = 1..7}
     mass_delta_pct = {uniform = [-5, 5]}
     cg_x_offset_in = 0.0
@@ -68,6 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from aircraft.impairments import IMPAIRMENT_SYNTAX, parse_impairment
+from aircraft.wind_profile import WindProfile
 from core.errors import InputError
 from landing.scenario import PLANTS, Scenario
 
@@ -81,7 +83,8 @@ SCALAR_KEYS = {"heading_deg": float, "field_elevation_ft": float, "law_rate_hz":
 TOP_KEYS = ("name", "description", "aircraft", "impairments", "laws", *GRID_KEYS, *SITE_KEYS, *SCALAR_KEYS, "seeds",
             "dispersion", "case")
 CASE_KEYS = tuple(k for k in TOP_KEYS if k not in ("case", "description"))
-DISPERSION_KEYS = ("wind_speed_kt", "wind_from_deg", "turbulence", "mass_delta_pct", "cg_x_offset_in", "aero_scale")
+DISPERSION_KEYS = ("wind_speed_kt", "wind_from_deg", "wind_profile", "turbulence", "mass_delta_pct", "cg_x_offset_in",
+                   "aero_scale")
 DISTRIBUTIONS = "a number, {uniform = [lo, hi]}, {normal = [mean, sd]} or {choice = [v1, v2, ...]}"
 MAX_RUNS = 200_000
 MAX_GRID_POINTS = 10_000
@@ -380,6 +383,11 @@ def _dispersion_plan(disp: dict, origin: dict, where: _Where):
             plan[k] = _Draw(disp[k], origin[k], where)
     if "turbulence" in disp:
         plan["turbulence"] = _turbulence(disp["turbulence"], origin["turbulence"], where)
+    if "wind_profile" in disp:  # fixed for the case (no draw: the seeds' other draws stay as they were)
+        try:
+            plan["wind_profile"] = WindProfile.parse(disp["wind_profile"]).text
+        except InputError as err:
+            raise where.error(origin["wind_profile"], disp["wind_profile"], err.allowed) from None
     if "aero_scale" in disp:
         table = disp["aero_scale"]
         if not isinstance(table, dict) or not table:
@@ -461,6 +469,8 @@ def _draw_all(plan: dict, seed: int) -> dict:
         out["wind_from_deg"] = out["wind_from_deg"] % 360.0
     if "turbulence" in plan:
         out["turbulence"], out["turbulence_severity"] = plan["turbulence"]
+    if "wind_profile" in plan:
+        out["wind_profile"] = plan["wind_profile"]
     if "aero_scale" in plan:
         out["aero_scale"] = tuple((c, d.draw(rng)) for c, d in sorted(plan["aero_scale"].items()))
     return out

@@ -46,7 +46,8 @@ NUMBERS: dict[str, tuple[str, str]] = {
 }
 #: Scenario field -> the option that sets it (for refusals).
 OPTION_OF = {**{f: opt for f, (opt, _) in NUMBERS.items()}, "aircraft": "--aircraft", "controller": "--controller",
-             "impairments": "--impairment", "adaptation": "--no-adaptation", "guidance": "--guidance"}
+             "impairments": "--impairment", "adaptation": "--no-adaptation", "guidance": "--guidance",
+             "wind_profile": "--wind-profile"}
 
 
 def register(subparsers) -> None:
@@ -60,6 +61,10 @@ def register(subparsers) -> None:
     p.add_argument("--guidance", default="straight", help="the engine-out SDRE's lateral guidance: 'straight' (ahead "
                                                           "on the initial track) or 'path' (the 3-D path to the "
                                                           "runway, in the wind it estimates); default straight")
+    p.add_argument("--wind-profile", default="uniform", metavar="PROFILE",
+                   help="the wind's change with height: uniform, power[:ALPHA] (default 1/7) or log[:Z0_FT] (default "
+                        "0.1 ft); with a profile --wind-kt is the wind 10 m above the ground, constant above 2,000 ft "
+                        "(aircraft.wind_profile); default uniform")
     defaults = {f.name: f.default for f in fields(Scenario)}
     for name, (option, help_text) in NUMBERS.items():
         # kept as text: a refusal quotes what was typed (-1e5, not -100000.0)
@@ -107,6 +112,7 @@ def scenario_from_args(args) -> Scenario:
         controller=args.controller,
         adaptation=not args.no_adaptation,
         guidance=args.guidance,
+        wind_profile=args.wind_profile,
         **{name: _number(NUMBERS[name][0], text) for name, text in texts.items()},
     )
     try:
@@ -124,13 +130,14 @@ def _json_value(v):
 
 def headline(scenario: Scenario) -> str:
     imp = ", ".join(i.label for i in scenario.impairments)
-    where = f"target {scenario.downrange_ft:,.0f} ft"
+    where = f"target {scenario.target().downrange_ft:,.0f} ft"
     if not scenario.straight_ahead:
         t = scenario.target()
         bearing = scenario.heading_deg if scenario.site_bearing_deg is None else scenario.site_bearing_deg
         where = (f"runway {math.hypot(t.downrange_ft, t.crossrange_ft):,.0f} ft away at bearing {bearing:g}, "
                  f"heading {(t.runway_heading_deg + t.frame_heading_deg) % 360.0:g}")
-    guidance = f" ({scenario.guidance})" if scenario.controller == "sdre" else ""
+    shown = scenario.controller == "sdre" or (scenario.controller == "baseline" and scenario.guidance == "path")
+    guidance = f" ({scenario.guidance})" if shown else ""
     return (f"{scenario.aircraft}  {imp}  law {scenario.controller}{guidance}  from {scenario.altitude_ft:g} ft AGL, "
             f"{scenario.airspeed_fps:g} ft/s  {where}")
 

@@ -6,8 +6,8 @@ scenario's impairments (:mod:`aircraft.impairments`: which controls are held) or
 (:class:`core.errors.Unreachable`), and checks the target's reach before flight where the law can. Laws
 themselves (:mod:`guidance`) never see a scenario, a spec or a plant.
 
-- ``baseline``: speed-on-elevator glide and sink-rate flare; with the elevator held, power for path
-  (:class:`guidance.baseline.BaselineLaw`);
+- ``baseline``: speed-on-elevator glide and sink-rate flare, straight ahead or on the 3-D path; with the
+  elevator held, power for path (:class:`guidance.baseline.BaselineLaw`);
 - ``sosm``: Paper II's second-order sliding mode on the thrust (:class:`guidance.sosm_law.SOSMLaw`);
 - ``sdre``: Paper I's finite-horizon SDRE + observer flying a planned engine-out approach
   (:class:`guidance.sdre_path.SDREPathLaw`).
@@ -29,13 +29,25 @@ def _held(scenario, cls):
 
 
 # ------------------------------------------------------------------------------ baseline
+#: the baseline's flare on the 3-D path's final floats this much less than the flap table's float_ft (which is the
+#: SDRE's, measured on straight finals): negative, it floats more. Measured: its touchdowns fell a median 956 ft
+#: long of the aim point (8 c182 landings, 3000 and 5000 ft, runways at 50 % of the reach at bearings 0, 90, 180,
+#: 270 deg, 2026-12-21, before this correction; it arrives at the gate faster than the SDRE's final)
+BASELINE_FLOAT_SHORT_FT = -956.0
+
+
 def make_baseline(scenario, plant):
-    from guidance.baseline import BaselineGains, BaselineLaw
+    """The classical baseline: straight ahead on the initial track (guidance "straight"), or on the 3-D path to
+    a runway anywhere (guidance "path": the SDRE's planner and navigator, :class:`guidance.navigation.PathGuidance`'s
+    defaults but for the float: :data:`BASELINE_FLOAT_SHORT_FT`); refuses an unreachable runway before flight."""
+    from guidance.baseline import BaselineGains, BaselineLaw, BaselinePath
+    from guidance.navigation import PathGuidance
 
     spec = scenario.spec
-    if not scenario.straight_ahead:
-        raise Unreachable("baseline flies the runway straight ahead on the initial track (the plant's line hold); "
-                          "a runway elsewhere: --controller sdre")
+    path = scenario.guidance == "path"
+    if not path and not scenario.straight_ahead:
+        raise Unreachable("baseline with guidance 'straight' flies only the runway straight ahead on the initial "
+                          "track; guidance 'path' flies to a runway anywhere")
     if spec.baseline is None:
         raise Unreachable(f"baseline: no baseline speeds for the {spec.name} (aircraft.{spec.name})")
     elevator_held = scenario.holds("elevator")
@@ -45,7 +57,27 @@ def make_baseline(scenario, plant):
     gains = BaselineGains(v_best_glide_kcas=b.best_glide_kcas, v_max_kcas=b.max_glide_kcas,
                           v_approach_kcas=b.approach_kcas, touchdown_sink_fps=spec.touchdown_sink_fps,
                           flare_pitch_floor_deg=b.flare_pitch_floor_deg)
-    return BaselineLaw(gains=gains, elevator_stuck=elevator_held, rate_hz=scenario.law_rate_hz)
+    route = None
+    if path:
+        if elevator_held:
+            raise Unreachable("baseline on the 3-D path flies the elevator; with it held: guidance 'straight'")
+        if not spec.flaps or spec.jsbsim_model is None:
+            raise Unreachable(f"baseline on the 3-D path plans on a JSBSim aircraft with a flap table (not the "
+                              f"{spec.name})")
+        flaps = _held(scenario, FlapsStuck)
+        if flaps is not None and spec.flap_setting(flaps.angle_deg) is None:
+            raise Unreachable(f"baseline plans with the {spec.name}'s flap settings "
+                              f"{', '.join(f'{f.flaps_deg:g}' for f in spec.flaps)} deg; flaps stuck at "
+                              f"{flaps.angle_deg:g} deg is none of them")
+        polars = planning_polars(scenario.aircraft)
+        route = BaselinePath(PathGuidance(float_short_ft=BASELINE_FLOAT_SHORT_FT), polars, spec.flaps,
+                             flaps_deg=None if flaps is None else flaps.angle_deg,
+                             g_fps2=next(iter(polars.values())).aircraft.g_fps2)
+        if plant is not None:
+            plan = route.plan(plant.state(), scenario.target(), gains.flare_height_ft)
+            if isinstance(plan, str):
+                raise Unreachable(plan)
+    return BaselineLaw(gains=gains, elevator_stuck=elevator_held, rate_hz=scenario.law_rate_hz, path=route)
 
 
 # ------------------------------------------------------------------------------ sosm (Paper II)

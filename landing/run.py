@@ -32,8 +32,9 @@ def build_plant(s: Scenario, outputs: tuple = ()):
                                 impairments=s.impairments, dt_s=s.dt_s)
     from aircraft.jsbsim.build import Start, Turbulence, Wind
     from aircraft.jsbsim.plant import JSBSimPlant
+    from aircraft.wind_profile import WindProfile
 
-    wind = Wind(s.wind_speed_kt, s.wind_from_deg) if s.wind_speed_kt > 0 else None
+    wind = Wind(s.wind_speed_kt, s.wind_from_deg, WindProfile.parse(s.wind_profile)) if s.wind_speed_kt > 0 else None
     turbulence = None
     if s.turbulence != "none":  # JSBSim atmosphere/turb-type: 3 Milspec, 4 Tustin
         turbulence = Turbulence(kind={"milspec": 3, "tustin": 4}[s.turbulence], severity=s.turbulence_severity)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, fields
 
 from aircraft.impairments import EngineCut, IMPAIRMENTS, check_impairments, holds, parse_impairment
 from aircraft.registry import AIRCRAFT, spec as aircraft_spec
+from aircraft.wind_profile import WindProfile
 from core.errors import InputError, choice, finite
 from core.state import LandingTarget
 
@@ -40,6 +41,9 @@ class Scenario:
     ``elevator-stuck:+2@30`` ...).
 
     Dispersions (JSBSim aircraft only; the defaults leave the stock model untouched):
+    wind_speed_kt / wind_from_deg: a steady wind (meteorological: the true direction it blows from);
+    wind_profile: how it varies with height (:mod:`aircraft.wind_profile`: "uniform", "power[:ALPHA]",
+    "log[:Z0_FT]"; with a profile the speed is the wind at 10 m above the ground);
     turbulence / turbulence_severity: JSBSim's model and its MIL-F-8785C probability-of-exceedance
     index 1..7 (3 = light, 4 = moderate, 6 = severe); mass_delta_pct: gross-weight change (%);
     cg_x_offset_in: CG moved aft (in); aero_scale: ((coefficient, factor), ...) multiplying JSBSim's
@@ -65,6 +69,7 @@ class Scenario:
     t_max_s: float = 1200.0
     wind_speed_kt: float = 0.0
     wind_from_deg: float = 0.0
+    wind_profile: str = "uniform"
     seed: int = 0
     turbulence: str = "none"
     turbulence_severity: int = 0
@@ -105,6 +110,7 @@ class Scenario:
         finite("t_max_s", self.t_max_s, lo=1.0, hi=7_200.0)
         finite("wind_speed_kt", self.wind_speed_kt, lo=0.0, hi=60.0)
         finite("wind_from_deg", self.wind_from_deg, lo=0.0, hi=360.0)
+        object.__setattr__(self, "wind_profile", WindProfile.parse(self.wind_profile).text)
         if 1.0 / self.law_rate_hz < self.dt_s * (1 - 1e-9):
             raise InputError("law_rate_hz", self.law_rate_hz, f"at most the plant rate 1/dt_s = {1 / self.dt_s:g} Hz")
         self._check_dispersions()
@@ -141,6 +147,7 @@ class Scenario:
         dispersed = {"turbulence": self.turbulence != "none", "mass_delta_pct": self.mass_delta_pct != 0.0,
                      "cg_x_offset_in": self.cg_x_offset_in != 0.0, "aero_scale": bool(scales)}
         dispersed["wind_speed_kt"] = self.wind_speed_kt != 0.0
+        dispersed["wind_profile"] = self.wind_profile != "uniform"
         spec = aircraft_spec(self.aircraft)
         if spec.jsbsim_model is None:
             jsbsim_ones = ", ".join(n for n, s in AIRCRAFT.items() if s.jsbsim_model is not None)

@@ -2,7 +2,8 @@
 at any depth, lazy ones inside functions included).
 
 - ``core`` imports nothing of the project;
-- the pure aircraft modules (specs, the longitudinal model, impairments, the registry) import only ``core``
+- the pure aircraft modules (specs, the longitudinal model, impairments, the registry, the wind profile) import
+  only ``core``
   and each other;
 - the plants (``aircraft.jsbsim.*``, ``aircraft.design_plant``) import only those two layers and their own
   parts — never a law, the landing layer or the applications;
@@ -27,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("core", "aircraft", "guidance", "landing", "telemetry", "hover", "multiagent")
 
 PURE_AIRCRAFT = ("aircraft.spec", "aircraft.longitudinal", "aircraft.impairments", "aircraft.registry",
-                 "aircraft.c182", "aircraft.c172p", "aircraft.pa28", "aircraft.design", "aircraft")
+                 "aircraft.wind_profile", "aircraft.c182", "aircraft.c172p", "aircraft.pa28", "aircraft.design", "aircraft")
 PLANTS = ("aircraft.jsbsim", "aircraft.design_plant")
 
 

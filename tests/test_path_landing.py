@@ -80,6 +80,23 @@ def test_lands_on_a_runway_anywhere(kw):
     check(result)
 
 
+@pytest.mark.parametrize("bearing_deg,runway_deg", [(90.0, 0.0), (180.0, 90.0)])
+def test_the_baseline_flies_the_same_planner_to_the_runway(bearing_deg, runway_deg):
+    """The classical baseline (the campaigns' comparison row) on the SDRE's planner and navigator: a runway beside
+    and one behind the start, across; landed mains first on the runway, aligned with it, softly, through turns.
+    Its own bounds are the runway (it is not held to the SDRE's ±300 ft: measured −1,071…+225 ft over 24 sites,
+    docs/notes/issue-19.md)."""
+    s = Scenario(controller="baseline", guidance="path", altitude_ft=5000.0, site_bearing_deg=bearing_deg,
+                 site_distance_ft=28_000.0, runway_heading_deg=(bearing_deg + runway_deg) % 360.0)
+    result = run_scenario(s)
+    td = result.touchdown
+    where = f"{td.outcome} ({td.reason}) along {td.along_error_ft:+.0f} cross {td.cross_error_ft:+.1f}"
+    assert td.outcome == "landed" and td.first_contact == "main" and td.sink_rate_fps <= SINK_FPS, where
+    assert td.on_runway and abs(td.cross_error_ft) <= CROSS_FT and abs(td.track_error_deg) <= 5.0, where
+    assert 20.0 <= td.max_bank_deg <= BANK_DEG, where  # it turned to get there
+    assert result.law_stats["plan_short"] == 0.0 and result.law_stats["plan_replans"] >= 1.0
+
+
 def test_the_wind_estimate_is_the_plants_wind():
     """The law's estimate (ground velocity minus air velocity, filtered) against the scenario's wind: within
     1.5 ft/s at the touchdown (turbulence off: the steady wind; its error is the air data's α/β at the CG)."""

@@ -30,6 +30,7 @@ import jsbsim
 
 from aircraft.jsbsim import properties as P
 from aircraft.spec import AircraftSpec
+from aircraft.wind_profile import WindProfile
 from core.errors import PlantFailure, TrimFailure
 from core.units import KT_TO_FPS, RAD_TO_DEG
 
@@ -67,10 +68,17 @@ def silence_jsbsim() -> None:
 
 @dataclass(frozen=True)
 class Wind:
-    """Steady wind: speed (kt) and the direction it blows FROM (deg true)."""
+    """Steady wind: speed (kt) and the direction it blows FROM (deg true); with a ``profile``
+    (:mod:`aircraft.wind_profile`) the speed is the one at its reference height (10 m) and scales with height
+    (the plant updates it as it climbs or descends: :meth:`at`)."""
 
     speed_kt: float = 0.0
     from_deg: float = 0.0
+    profile: WindProfile = WindProfile()
+
+    def at(self, h_agl_ft: float) -> Wind:
+        """The uniform wind of this one at ``h_agl_ft`` above the ground."""
+        return Wind(self.speed_kt * self.profile.factor(h_agl_ft), self.from_deg)
 
 
 @dataclass(frozen=True)
@@ -155,7 +163,7 @@ def build(spec: AircraftSpec, start: Start, dt_s: float, outputs: tuple = ()) ->
     io.set(P.FLAP_CMD_NORM, start.flaps_deg / spec.controls.flap_full_deg)
     gamma_deg = trim(fdm, io, spec.name, start)
     if wind is not None and wind.speed_kt > 0:
-        add_wind(fdm, io, wind)
+        add_wind(fdm, io, wind.at(io.get(P.H_AGL_FT)))
     # move the trim's pitch-trim setting into the elevator command (surface unchanged)
     surface_deg = io.get(P.ELEVATOR_POS_DEG)
     io.set(P.PITCH_TRIM_CMD_NORM, 0.0)
@@ -166,7 +174,7 @@ def build(spec: AircraftSpec, start: Start, dt_s: float, outputs: tuple = ()) ->
     if turb is not None:
         io.set(P.TURB_TYPE, turb.kind)
         io.set(P.TURB_SEVERITY, turb.severity)
-        io.set(P.TURB_WIND_20FT_FPS, (15.0 if wind is None else max(wind.speed_kt, 1.0)) * KT_TO_FPS)
+        io.set(P.TURB_WIND_20FT_FPS, (15.0 if wind is None else max(wind.at(20.0).speed_kt, 1.0)) * KT_TO_FPS)
     return Built(fdm, io, trimmed, gamma_deg, events)
 
 

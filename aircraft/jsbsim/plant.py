@@ -20,7 +20,7 @@ import math
 from aircraft.impairments import COMMANDED, ControlSet, refused
 from aircraft.jsbsim import properties as P
 from aircraft.jsbsim.actuation import Actuators
-from aircraft.jsbsim.build import Start, build
+from aircraft.jsbsim.build import Start, build, wind_north_east_fps
 from aircraft.jsbsim.lateral import LateralGains, LateralHold, lateral_update
 from aircraft.jsbsim.sensing import Sensors
 from aircraft.jsbsim.thrust import ThrustLoop
@@ -72,6 +72,11 @@ class JSBSimPlant:
         self._thrust_tracking = False
         self._saturated = False
         self._h = self.sensors.h_agl()
+        # a wind that varies with height (aircraft.wind_profile): its north/east at the reference height, written
+        # scaled to the CG's height at every lateral update (20 Hz: 0.75 ft of height at 15 ft/s of sink)
+        wind = start.wind
+        self._wind_ref_ne = (None if wind is None or wind.profile.uniform or wind.speed_kt <= 0
+                             else (wind_north_east_fps(wind), wind.profile.factor))
         self._resolve_and_write()
 
     @property
@@ -164,6 +169,13 @@ class JSBSimPlant:
         # else: a non-finite lateral state (JSBSim's own state gone NaN) gives NaN, which is never written; the
         # surfaces keep the last command and the judge ends the flight at the next law step
 
+    def _wind_step(self) -> None:
+        """The profile's wind at the CG's height onto the atmosphere."""
+        (wn, we), factor = self._wind_ref_ne
+        f = factor(self._h)
+        self.io.set(P.WIND_NORTH_FPS, wn * f)
+        self.io.set(P.WIND_EAST_FPS, we * f)
+
     # -- stepping ----------------------------------------------------------------------------
     def advance(self, n: int) -> int:
         """Run up to ``n`` steps; stop early after the first step that ends with ground contact. Returns the
@@ -187,6 +199,8 @@ class JSBSimPlant:
         while k < end:
             if k % every == 0:
                 self._lateral_step()
+                if self._wind_ref_ne is not None:
+                    self._wind_step()
             if self._dirty or k >= self._next_onset_step:
                 self._resolve_and_write()
             elif self._thrust_tracking:
