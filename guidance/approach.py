@@ -98,15 +98,6 @@ def polar_gamma_turn(pp, rho, U, n):
 
 
 @kernel
-def polar_best_glide_tas(pp, rho, n):
-    """The true airspeed (ft/s) of the flattest glide at density rho and load factor n: C_L* = √(C_L,md² +
-    C_D,min / K), the maximum of C_L / C_D of the offset parabolic polar, at U = √(2 n W / (ρ S C_L*)) (the
-    small-angle lift, cos γ = 1: within 0.4 % of U at γ = −5°)."""
-    CL = math.sqrt(pp.CL_min_drag * pp.CL_min_drag + pp.CD_min / pp.K)
-    return math.sqrt(2.0 * n * pp.weight_lbf / (rho * pp.wing_area_ft2 * CL))
-
-
-@kernel
 def polar_gamma_mean(pp, rho, U_lo, U_hi, num):
     """Mean of :func:`polar_gamma` over ``np.linspace(U_lo, U_hi, num)`` (the same grid points)."""
     step = (U_hi - U_lo) / (num - 1)

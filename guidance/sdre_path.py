@@ -50,8 +50,8 @@ from core.jit import as_record, fields_of, kernel, record, record_dtype, slots
 from core.state import AircraftState, Command, LandingTarget
 from core.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import glide_path, riccati
-from guidance.approach import (POLAR, ApproachPlan, final_approach, plan_approach, polar_best_glide_tas,
-                               polar_density, polar_gamma, polar_gamma_mean, polar_gamma_turn, tas)
+from guidance.approach import (POLAR, ApproachPlan, final_approach, plan_approach, polar_density, polar_gamma,
+                               polar_gamma_mean, polar_gamma_turn, tas)
 from guidance.navigation import NAV, PathGuidance, PathPlan, nav_stats, nav_step, reset_nav
 from guidance.observer import estimate, observer_dtype, observer_record, observer_step
 from guidance.roots import RTOL, brentq_for
@@ -376,32 +376,16 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
         U_lo, U_hi = v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma
         # the speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper)
         rho_p = polar_density(pp, x[3] + L.field_elevation_ft)
-        U_best = polar_best_glide_tas(pp, rho_p, n_load)
-        if final and L.final_line and U_lo < U_best:
-            # the 3-D path's final is planned at V_app, below the flattest glide: flown on the back side of the
-            # polar, [U_lo, U_best] (slower is steeper); low, it speeds up to the flattest glide, not down
-            U_best = U_hi if U_hi < U_best else U_best
-            g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
-            g_best = polar_gamma_turn(pp, rho_p, U_best, n_load) - gamma_c
-            if g_best <= 0.0:  # even the flattest glide is steeper than asked
-                U_c = U_best
-            elif g_lo >= 0.0:  # even the slowest is shallower
-                U_c = U_lo
-            else:
-                st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_best, g_lo, g_best, 1e-3, RTOL, 100)
-                if st:
-                    return 6
+        g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
+        g_hi = polar_gamma_turn(pp, rho_p, U_hi, n_load) - gamma_c
+        if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
+            U_c = U_lo
+        elif g_hi >= 0.0:  # even the fastest is shallower
+            U_c = U_hi
         else:
-            g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
-            g_hi = polar_gamma_turn(pp, rho_p, U_hi, n_load) - gamma_c
-            if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
-                U_c = U_lo
-            elif g_hi >= 0.0:  # even the fastest is shallower
-                U_c = U_hi
-            else:
-                st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_hi, g_lo, g_hi, 1e-3, RTOL, 100)
-                if st:
-                    return 6
+            st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_hi, g_lo, g_hi, 1e-3, RTOL, 100)
+            if st:
+                return 6
         # the (learned) equilibrium glide at U_c: its α where U(α) = U_c, or the end of [-0.08, 0.3] nearer
         args = (mp, rho, L, o, U_c, n_load)
         lo, hi = -0.08, 0.3
