@@ -261,6 +261,7 @@ def per_call(repeats: int, n: int = 1200) -> dict[str, float]:
         for _ in range(n):
             run()
         keep("run()", time.process_time() - t0, n)
+        plant._h = plant.sensors.h_agl()  # (the raw run()s went past the plant: its contact bound starts from here)
         t0 = time.process_time()
         for _ in range(n // 12):
             plant.advance(12)
