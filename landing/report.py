@@ -379,8 +379,21 @@ def site_map(rows: list[dict], store: Store | None, title: str, tolerance_ft: fl
     return fig
 
 
+#: issue 19's acceptance for a landing: landed (mains first), sink at most this (ft/s) and along the runway within
+#: SOFT_ALONG_FT of the aim point
+SOFT_SINK_FPS, SOFT_ALONG_FT = 3.0, 300.0
+
+
+def soft_on_target(r: dict) -> bool:
+    """Landed, sink ≤ :data:`SOFT_SINK_FPS`, |along-runway error| ≤ :data:`SOFT_ALONG_FT` (issue 19's bounds)."""
+    sink, err = r.get("td_sink_rate_fps", math.nan), r.get("td_downrange_error_ft", math.nan)
+    return (r["outcome"] == "landed" and isinstance(sink, (int, float)) and isinstance(err, (int, float))
+            and sink <= SOFT_SINK_FPS and abs(err) <= SOFT_ALONG_FT)
+
+
 def headline(rows: list[dict], tolerance_ft: float = TOLERANCE_FT) -> dict:
-    """Share landed (and landed within ``tolerance_ft`` of the target), worst sink rate, worst downrange error."""
+    """Share landed (and landed within ``tolerance_ft`` of the target, and :func:`soft_on_target`), worst sink
+    rate, worst downrange error."""
     n = len(rows)
     down = [r for r in rows if touched(r)]
     sinks = _finite(down, "td_sink_rate_fps")
@@ -388,8 +401,10 @@ def headline(rows: list[dict], tolerance_ft: float = TOLERANCE_FT) -> dict:
     errs = errs[np.isfinite(errs)]
     worst_err = float(errs[np.argmax(np.abs(errs))]) if errs.size else math.nan
     on = sum(target_category(r, tolerance_ft) == "on target" for r in rows)
+    soft = sum(map(soft_on_target, rows))
     return {"runs": n, "landed": sum(r["outcome"] == "landed" for r in rows), "on_target": on,
-            "share_on_target": on / n if n else math.nan,
+            "share_on_target": on / n if n else math.nan, "soft_on_target": soft,
+            "share_soft_on_target": soft / n if n else math.nan,
             "share_landed": sum(r["outcome"] == "landed" for r in rows) / n if n else math.nan,
             "worst_sink_fps": float(sinks.max()) if sinks.size else math.nan,
             "worst_downrange_error_ft": worst_err,
@@ -471,27 +486,29 @@ def _write_report(out: Path, store: Store, tolerance_ft: float) -> Path:
              f"{len(rows)} runs. Tables: [summary.csv](summary.csv), [summary.parquet](summary.parquet). "
              f"Outcomes follow `landing.judge` (landed: mains first, sink ≤ 9 ft/s, no bounce); "
              f"`error` is an exception in our code, not an aircraft outcome. On target: landed within "
-             f"±{tolerance_ft:,.0f} ft of the target downrange. Worst values are over runs that touched down.", "",
+             f"±{tolerance_ft:,.0f} ft of the target downrange; soft on target: landed with sink ≤ "
+             f"{SOFT_SINK_FPS:g} ft/s within ±{SOFT_ALONG_FT:g} ft along the runway (issue 19's acceptance). "
+             f"Worst values are over runs that touched down.", "",
              "## Per law", "",
-             "| law | runs | landed | share landed | share on target | worst sink rate (ft/s) | worst downrange error (ft) | outcomes |",
-             "|---|---:|---:|---:|---:|---:|---:|---|"]
+             "| law | runs | landed | share landed | share on target | share soft on target | worst sink rate (ft/s) | worst downrange error (ft) | outcomes |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     by_law: dict[str, list[dict]] = collections.defaultdict(list)
     for r in rows:
         by_law[r["controller"]].append(r)
     for law, rr in sorted(by_law.items()):
         h = headline(rr, tolerance_ft)
         lines.append(f"| {law} | {h['runs']} | {h['landed']} | {_fmt(100 * h['share_landed'], '.1f')} % | "
-                     f"{_fmt(100 * h['share_on_target'], '.1f')} % | "
+                     f"{_fmt(100 * h['share_on_target'], '.1f')} % | {_fmt(100 * h['share_soft_on_target'], '.1f')} % | "
                      f"{_fmt(h['worst_sink_fps'], '.2f')} | {_fmt(h['worst_downrange_error_ft'], '+,.0f')} | "
                      + ", ".join(f"{o} {h['outcomes'][o]}" for o in ROW_OUTCOMES if h['outcomes'][o]) + " |")
     lines += ["", "## Per case, aircraft, impairment and law", "",
-              "| case | aircraft | impairments | law | runs | share landed | share on target | worst sink rate (ft/s) | worst downrange error (ft) |",
-              "|---|---|---|---|---:|---:|---:|---:|---:|"]
+              "| case | aircraft | impairments | law | runs | share landed | share on target | share soft on target | worst sink rate (ft/s) | worst downrange error (ft) |",
+              "|---|---|---|---|---:|---:|---:|---:|---:|---:|"]
     for gkey, rr in groups.items():
         h = headline(rr, tolerance_ft)
         lines.append(f"| {gkey[0] or '–'} | {gkey[1]} | {gkey[2]} | {gkey[3]} | {h['runs']} | "
                      f"{_fmt(100 * h['share_landed'], '.1f')} % | {_fmt(100 * h['share_on_target'], '.1f')} % | "
-                     f"{_fmt(h['worst_sink_fps'], '.2f')} | "
+                     f"{_fmt(100 * h['share_soft_on_target'], '.1f')} % | {_fmt(h['worst_sink_fps'], '.2f')} | "
                      f"{_fmt(h['worst_downrange_error_ft'], '+,.0f')} |")
     errors = [r for r in rows if r["outcome"] == "error"]
     if errors:

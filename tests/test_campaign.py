@@ -249,6 +249,11 @@ def test_headline_takes_worst_values_over_touchdowns_only():
     ]
     h = headline(rows, tolerance_ft=1000.0)
     assert (h["runs"], h["landed"], h["on_target"]) == (4, 1, 1)
+    assert h["soft_on_target"] == 1  # the landing: 2.5 ft/s (<= 3), 300 ft short (<= 300)
+    rows[0]["td_downrange_error_ft"] = -300.5
+    assert headline(rows)["soft_on_target"] == 0
+    rows[0]["td_downrange_error_ft"], rows[0]["td_sink_rate_fps"] = -300.0, 3.01
+    assert headline(rows)["soft_on_target"] == 0
     assert h["worst_sink_fps"] == 12.0 and h["worst_downrange_error_ft"] == 2500.0
 
 
