@@ -39,7 +39,11 @@ SPEC = AircraftSpec(
         FlapSetting(20.0, 73.0, 95.0, 65.0, 95.0, 780.0),
         FlapSetting(30.0, 71.0, 95.0, 65.0, 95.0, 750.0),
     ),
-    baseline=BaselineSpeeds(best_glide_kcas=65.0, max_glide_kcas=125.0, approach_kcas=60.0),
+    # path_float_short_ft: on the 3-D path's clean final the baseline's touchdowns fell a median -236 ft from
+    # the aim point with -956 ft (12 landings, 3000/5000 ft, bearings 0/135/270, 30/70 % of the reach,
+    # 2026-12-21); corrected by that median
+    baseline=BaselineSpeeds(best_glide_kcas=65.0, max_glide_kcas=125.0, approach_kcas=60.0,
+                             path_float_short_ft=-720.0),
     idle_glides=(IdleGlide(2.0, -6.78, 83.6), IdleGlide(-2.0, -6.21, 71.1)),
     start_tas_fps=220.1,
 )

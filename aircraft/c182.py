@@ -89,7 +89,11 @@ SPEC = AircraftSpec(
         FlapSetting(20.0, 76.0, 105.0, 70.0, 105.0, 1000.0),
         FlapSetting(30.0, 74.0, 105.0, 70.0, 105.0, 940.0),
     ),
-    baseline=BaselineSpeeds(best_glide_kcas=80.0, max_glide_kcas=125.0, approach_kcas=68.0),
+    # path_float_short_ft: on the 3-D path's clean final the baseline's touchdowns fell a median -61 ft from
+    # the aim point with -956 ft (12 landings, 3000/5000 ft, bearings 0/135/270, 30/70 % of the reach,
+    # 2026-12-21); corrected by that median
+    baseline=BaselineSpeeds(best_glide_kcas=80.0, max_glide_kcas=125.0, approach_kcas=68.0,
+                             path_float_short_ft=-895.0),
     idle_glides=(IdleGlide(2.0, -5.20, 88.9), IdleGlide(-2.0, -5.23, 67.1)),
     start_tas_fps=220.1,
 )

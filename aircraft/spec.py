@@ -94,12 +94,15 @@ class BaselineSpeeds:
     flare_pitch_floor_deg: a floor under the flare's pitch command that rises from 0 at the flare height to this
     at the ground (the pilot's hold-off to the landing attitude), for an aircraft whose nose wheel touches first
     below a high attitude; None: no floor (the flare's sink-rate loop alone).
+    path_float_short_ft: on the 3-D path's (clean) final, how much less than the flap table's clean float
+    (the SDRE's) the baseline's flare floats, measured (negative: more); 0 where not measured.
     """
 
     best_glide_kcas: float
     max_glide_kcas: float
     approach_kcas: float
     flare_pitch_floor_deg: float | None = None
+    path_float_short_ft: float = 0.0
 
 
 @dataclass(frozen=True)

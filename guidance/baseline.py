@@ -29,10 +29,10 @@ On the 3-D path (``path``: :class:`BaselinePath`, the planner and navigator the 
 :mod:`guidance.navigation`): the same laws with the plan's references. The bank is the navigator's L1 command;
 before the final the speed target rises with the energy above the plan's, V_c = V_bg + K_path·(E − E_key −
 E_to_go) (E the specific energy, main wheels above the field + V²/2g; E_to_go what the rest of the planned path
-costs; E relative to the mean wind, the navigator's), limited to [V_bg, V_max]; on the final (from the plan's key point) the height line is the plan's, from the
-key point to the flare gate, and the speed target blends to the plan's approach speed as above but from the key
-point's height; the plan's flap
-is set on the final once below its extension speed.
+costs; E relative to the mean wind, the navigator's; V_bg the plan's glide speed), limited to [V_bg, V_max];
+the plan is clean (the baseline sets no flap; a stuck flap is planned with); on the final (from the plan's key
+point) the height line is the plan's, from the key point to the flare gate, and the speed target blends to the
+plan's approach speed as above but from the key point's height.
 
 Signals read from :class:`core.state.AircraftState` only.
 """
@@ -123,6 +123,7 @@ class BaselineLaw:
             a = plan.approach
             self._final = (a.x_key_ft, a.h_key_ft, a.x_gate_ft, a.h_flare_ft, a.E_key_ft)
             self._v_app_kcas, self._v_fe_kcas = a.config.v_approach_kcas, a.config.v_flap_extend_kcas
+            self._v_glide_kcas = plan.V_plan_kcas  # the glide the plan's energy budget is made at
             self._flaps_plan, self._flap_cmd = a.config.flaps_deg, None
         self.target = target
         self.h0_ft = state.wheel_height_ft
@@ -165,8 +166,9 @@ class BaselineLaw:
         self.v_dot += (((v - self.last_v) / dt) - self.v_dot) * min(1.0, dt / 1.0)  # 1 s low-pass
         self.last_v, self.last_t = v, t_s
         h = s.wheel_height_ft
-        v_app, h_app = g.v_approach_kcas, g.approach_height_ft
+        v_app, h_app, v_glide = g.v_approach_kcas, g.approach_height_ft, g.v_best_glide_kcas
         if self.nav is not None:
+            v_glide = self._v_glide_kcas
             h_path, excess = self._on_path(t_s, s, h)
             v_app, h_app = self._v_app_kcas, self._final[1]  # the plan's approach speed, from its key point
             if self._flap_cmd is None and self._flaps_plan > 0 and self.nav.nav.final and v <= self._v_fe_kcas:
@@ -195,8 +197,8 @@ class BaselineLaw:
                     theta_c = floor
             v_c = None
         else:
-            v_c = g.v_best_glide_kcas + g.k_path_kt_per_ft * excess
-            v_c = min(max(v_c, g.v_best_glide_kcas), g.v_max_kcas)
+            v_c = v_glide + g.k_path_kt_per_ft * excess
+            v_c = min(max(v_c, v_glide), g.v_max_kcas)
             if h < h_app:
                 blend = max(0.0, (h - g.flare_height_ft) / (h_app - g.flare_height_ft))
                 v_c = v_app + blend * (v_c - v_app)

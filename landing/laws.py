@@ -29,17 +29,13 @@ def _held(scenario, cls):
 
 
 # ------------------------------------------------------------------------------ baseline
-#: the baseline's flare on the 3-D path's final floats this much less than the flap table's float_ft (which is the
-#: SDRE's, measured on straight finals): negative, it floats more. Measured: its touchdowns fell a median 956 ft
-#: long of the aim point (8 c182 landings, 3000 and 5000 ft, runways at 50 % of the reach at bearings 0, 90, 180,
-#: 270 deg, 2026-12-21, before this correction; it arrives at the gate faster than the SDRE's final)
-BASELINE_FLOAT_SHORT_FT = -956.0
 
 
 def make_baseline(scenario, plant):
     """The classical baseline: straight ahead on the initial track (guidance "straight"), or on the 3-D path to
     a runway anywhere (guidance "path": the SDRE's planner and navigator, :class:`guidance.navigation.PathGuidance`'s
-    defaults but for the float: :data:`BASELINE_FLOAT_SHORT_FT`); refuses an unreachable runway before flight."""
+    defaults but for the float, the spec's ``baseline.path_float_short_ft``; a clean plan: the baseline sets no flap);
+    refuses an unreachable runway before flight."""
     from guidance.baseline import BaselineGains, BaselineLaw, BaselinePath
     from guidance.navigation import PathGuidance
 
@@ -70,8 +66,8 @@ def make_baseline(scenario, plant):
                               f"{', '.join(f'{f.flaps_deg:g}' for f in spec.flaps)} deg; flaps stuck at "
                               f"{flaps.angle_deg:g} deg is none of them")
         polars = planning_polars(scenario.aircraft)
-        route = BaselinePath(PathGuidance(float_short_ft=BASELINE_FLOAT_SHORT_FT), polars, spec.flaps,
-                             flaps_deg=None if flaps is None else flaps.angle_deg,
+        route = BaselinePath(PathGuidance(float_short_ft=b.path_float_short_ft), polars, spec.flaps,
+                             flaps_deg=0.0 if flaps is None else flaps.angle_deg,
                              g_fps2=next(iter(polars.values())).aircraft.g_fps2)
         if plant is not None:
             plan = route.plan(plant.state(), scenario.target(), gains.flare_height_ft)
