@@ -285,7 +285,7 @@ REFUSALS = [
     ('altitude_ft = 5000\ndownrange_ft = 45000\n[[case]]\nname = "A"\n[[case]]\nname = "B"\n',
      "c.toml:1: altitude_ft: 'engine-out' is not allowed; expected each scenario once (case 'B' repeats one of case 'A': c182 baseline 5000 ft 45000 ft seed 0)"),
     ('altitude_ft = 5000\ndownrange_ft = 45000\n[dispersion]\nwind = 3\n',
-     "c.toml:4: dispersion.wind: 'wind' is not allowed; expected one of the keys wind_speed_kt, wind_from_deg, turbulence, mass_delta_pct, cg_x_offset_in, aero_scale"),
+     "c.toml:4: dispersion.wind: 'wind' is not allowed; expected one of the keys wind_speed_kt, wind_from_deg, wind_profile, turbulence, mass_delta_pct, cg_x_offset_in, aero_scale"),
     ('altitude_ft = 5000\ndownrange_ft = 45000\n[dispersion]\nwind_speed_kt = {uniform = [5, 1]}\n',
      'c.toml:4: dispersion.wind_speed_kt.uniform: [5, 1] is not allowed; expected lo <= hi, hi - lo a finite number'),
     ('altitude_ft = 5000\ndownrange_ft = 45000\n[dispersion]\nwind_speed_kt = {uniform = [1]}\n',

@@ -6,8 +6,10 @@ issue's bounds: landed mains first, sink ≤ 3 ft/s, |along| ≤ 300 ft, |cross|
 below 300 ft AGL but the final's small alignment (the history's bank), stabilized by 500 ft above the field.
 
 The default run flies a few sites of each kind (behind, beside, across, in a crosswind, nearer than the straight
-glide); the issue's matrices are ``slow`` (``pytest -m slow tests/test_path_landing.py``): not all of them pass yet
-(issue 19 is open; ``docs/notes/issue-19.md`` lists which fail and why), in particular 20 kt head- and tailwinds.
+glide), and the baseline on the same planner; the issue's matrices are ``slow`` (``pytest -m slow
+tests/test_path_landing.py``): 122 of their 126 pass (issue 19 is open; ``docs/notes/issue-19.md`` lists the four that
+fail and why: a calm site behind and across from 3000 ft, 55 kft straight ahead, a 20 kt headwind and a 20 kt wind
+from the left of the final).
 """
 
 import math
