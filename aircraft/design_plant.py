@@ -18,7 +18,7 @@ import math
 import numpy as np
 from scipy.optimize import fsolve
 
-from aircraft.impairments import COMMANDED, ControlSet, refused
+from aircraft.impairments import COMMANDED, ControlSet, latch_due, refused
 from aircraft.longitudinal import LongitudinalAircraft, PaperIModel
 from aircraft.spec import AircraftSpec
 from core.errors import PlantFailure, TrimFailure
@@ -96,6 +96,9 @@ class DesignModelPlant:
         t = self.time_s
         c = ControlSet()
         self._commanded.copy_to(c)
+        self.impairments, latched = latch_due(self.impairments, t,
+                                              lambda: {"elevator_deg": self._applied[0] * RAD_TO_DEG})
+        self.events.extend((t, e) for e in latched)
         for k, imp in enumerate(self.impairments):
             imp.apply(c, t)
             if imp.active(t) and k not in self._onsets_reported:

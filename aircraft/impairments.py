@@ -11,12 +11,14 @@ refused, by control. A new impairment is a new class added to :data:`IMPAIRMENTS
   On JSBSim's piston engine ``propulsion/engine/set-running = 0`` is not enough: the windmilling propeller
   restarts it; fuel and ignition off stop it (thrust ≈ 0, propeller stopped within ~10 s).
 - :class:`ElevatorStuck` (``elevator-stuck:DEG``) holds the elevator: the surface frozen at DEG (+ trailing
-  edge down), pitch trim zeroed.
+  edge down), pitch trim zeroed; ``elevator-stuck:hold`` freezes it wherever the surface is at the onset (a
+  jam): the plant latches the angle then (:func:`latch_due`), and no law is told it.
 - :class:`AileronStuck` (``aileron-stuck:DEG``) holds the aileron: the surface frozen at DEG (+ rolls right),
   roll trim zeroed; the plant's lateral hold then banks with the rudder alone.
 - :class:`FlapsStuck` (``flaps-stuck:DEG``) holds the flaps at DEG.
 
-Each may start later than the flight: ``KIND[:ARG]@ONSET_S``.
+Each may start later than the flight: ``KIND[:ARG]@ONSET_S``. An impairment that holds a control where it is
+at its onset (``latched``) is completed by the plant at that moment from the surfaces it measures.
 """
 
 from __future__ import annotations
@@ -69,6 +71,8 @@ class Impairment(Protocol):
 
     def check(self, spec) -> None: ...
 
+    def latched(self, surfaces: dict) -> Impairment: ...
+
     @classmethod
     def parse(cls, arg: str | None, onset_s: float, text: str) -> Impairment: ...
 
@@ -107,6 +111,11 @@ class _Timed:
     def check(self, spec) -> None:
         """Refuse (InputError) what ``spec``'s aircraft cannot have (an angle beyond its surface's travel)."""
 
+    def latched(self, surfaces: dict) -> Impairment:
+        """This impairment completed at its onset from the ``surfaces`` the plant measures then
+        ({"elevator_deg": ...}); itself if it needs nothing."""
+        return self
+
 
 @dataclass(frozen=True)
 class EngineCut(_Timed):
@@ -137,31 +146,51 @@ class EngineCut(_Timed):
 
 @dataclass(frozen=True)
 class ElevatorStuck(_Timed):
-    angle_deg: float
+    """The elevator frozen at ``angle_deg``, or (``angle_deg`` None: ``hold``) wherever it is at the onset."""
+
+    angle_deg: float | None
     onset_s: float = 0.0
 
     kind: ClassVar[str] = "elevator-stuck"
-    syntax: ClassVar[str] = "elevator-stuck:DEG (the surface angle, + trailing edge down)"
+    syntax: ClassVar[str] = ("elevator-stuck:DEG (the surface angle, + trailing edge down) or elevator-stuck:hold "
+                             "(frozen where it is at the onset)")
     holds: ClassVar[tuple[str, ...]] = ("elevator",)
 
     def __post_init__(self):
-        finite("elevator-stuck angle_deg", self.angle_deg)
+        if self.angle_deg is not None:
+            finite("elevator-stuck angle_deg", self.angle_deg)
         _onset(self)
 
+    @property
+    def hold(self) -> bool:
+        """Frozen where it is at the onset, the angle not known yet."""
+        return self.angle_deg is None
+
     def _arg(self):
-        return f"{self.angle_deg:+g}"
+        return "hold" if self.angle_deg is None else f"{self.angle_deg:+g}"
 
     def apply(self, controls: ControlSet, t_s: float) -> None:
-        if t_s < self.onset_s:
+        if t_s < self.onset_s or self.angle_deg is None:  # (a hold is latched by the plant at its onset)
             return
         controls.elevator_deg = self.angle_deg
         controls.pitch_trim_norm = 0.0
 
     def check(self, spec) -> None:
-        spec.check_elevator_deg(f"--impairment {self.label}", self.angle_deg)
+        if self.angle_deg is not None:
+            spec.check_elevator_deg(f"--impairment {self.label}", self.angle_deg)
+
+    def latched(self, surfaces: dict) -> ElevatorStuck:
+        if self.angle_deg is not None:
+            return self
+        angle = surfaces.get("elevator_deg", math.nan)
+        if not math.isfinite(angle):
+            raise ValueError(f"elevator-stuck:hold: no finite elevator angle to hold at its onset ({angle!r})")
+        return ElevatorStuck(angle_deg=float(angle), onset_s=self.onset_s)
 
     @classmethod
     def parse(cls, arg, onset_s, text):
+        if arg == "hold":
+            return cls(angle_deg=None, onset_s=onset_s)
         return cls(angle_deg=_angle(text, arg, cls.syntax), onset_s=onset_s)
 
 
@@ -264,6 +293,20 @@ def check_impairments(impairments, spec) -> None:
                 raise InputError("impairments", [i.label for i in impairments],
                                  f"at most one impairment holding the {c} ({held[c]} and {imp.label} both do)")
             held[c] = imp.label
+
+
+def latch_due(impairments: tuple, t_s: float, surfaces) -> tuple[tuple, list[str]]:
+    """The impairments with those active at ``t_s`` latched (:meth:`latched`) from the surfaces now:
+    ``surfaces()`` gives them (called only if one is due); and the events of the latching."""
+    due = [k for k, imp in enumerate(impairments) if getattr(imp, "hold", False) and imp.active(t_s)]
+    if not due:
+        return impairments, []
+    now = surfaces()
+    out, events = list(impairments), []
+    for k in due:
+        out[k] = impairments[k].latched(now)
+        events.append(f"{impairments[k].label}: frozen where it was at the onset ({out[k].label})")
+    return tuple(out), events
 
 
 def holds(impairments, control: str) -> bool:

@@ -83,7 +83,9 @@ def make_sosm(scenario, plant):
     (chosen by a two-point scan on the −2° acceptance cases: K1 0.02 with slope 0.008 landed 1.6–2.2 kft short);
     C_T,max = 0.1 (above the c182's full thrust at approach q̄, so the plant's throttle is the limit). On JSBSim
     the freeze-transient recovery is on. Refuses, with the reachable range, a target nearer than the idle
-    glide with the frozen elevator allows (:func:`guidance.sosm_law.reachable_range_ft`)."""
+    glide with the frozen elevator allows (:func:`guidance.sosm_law.reachable_range_ft`); with
+    ``elevator-stuck:hold`` the angle is the plant's at the onset and no reach is checked before flight. The law
+    is never told the angle: it flies on the state alone."""
     from guidance.sosm import SOSMGains
     from guidance.sosm_law import SOSMLaw, SOSMLawConfig, reachable_range_ft
 
@@ -94,7 +96,8 @@ def make_sosm(scenario, plant):
     gains = SOSMGains(K1=0.05, C_T_max=0.1, inversion="abs", anti_windup=True)
     jsbsim = spec.jsbsim_model is not None
     stuck = _held(scenario, ElevatorStuck)
-    if jsbsim and stuck is not None:
+    # (a hold freezes the elevator wherever it is at the onset: its angle, so its glide, is not known before)
+    if jsbsim and stuck is not None and not stuck.hold:
         glide = spec.idle_glide(stuck.angle_deg)
         if glide is None:
             raise Unreachable(f"sosm: no idle glide with a frozen elevator measured for the {spec.name}, so no reach "

@@ -83,6 +83,8 @@ def test_impairments_compose():
     ("elevator-stuck:-2.5@30", ElevatorStuck(-2.5, onset_s=30.0)),
     ("aileron-stuck:3", AileronStuck(3.0)),
     ("flaps-stuck:10@12.5", FlapsStuck(10.0, onset_s=12.5)),
+    ("elevator-stuck:hold", ElevatorStuck(None)),
+    ("elevator-stuck:hold@120", ElevatorStuck(None, onset_s=120.0)),
 ])
 def test_parse_impairment(text, expected):
     assert parse_impairment(text) == expected
@@ -92,6 +94,7 @@ def test_parse_impairment(text, expected):
 
 
 @pytest.mark.parametrize("text", ["engine", "elevator-stuck", "elevator-stuck:abc", "elevator-stuck:nan",
+                                  "elevator-stuck:holds", "elevator-stuck:hold:2", "aileron-stuck:hold",
                                   "engine-out@-3", "engine-out@x", "engine-out@", "engine-out:2", "aileron-stuck:",
                                   "flaps-stuck:inf", "rudder-stuck:2"])
 def test_bad_impairment_is_refused_naming_the_value(text):
@@ -249,3 +252,71 @@ def test_a_stuck_surface_at_the_end_of_its_travel_is_allowed_and_beyond_it_refus
         check_impairments((EngineCut(), ElevatorStuck(1.0), EngineCut(onset_s=30.0)), c182)
     assert (err.value.field, err.value.value) == ("impairments", ["engine-out", "elevator-stuck:+1", "engine-out"])
     assert err.value.allowed == "at most one impairment holding the throttle (engine-out and engine-out both do)"
+
+
+def _fly_a_hold(plant, onset_s: float, seconds: float):
+    """Command the elevator about the trim (a sine of ±3° before the onset, ±4° after: the law keeps trying) at
+    10 Hz; returns (time, commanded, surface) per law step."""
+    rows = []
+    trim = plant.trim
+    while plant.time_s < seconds:
+        t = plant.time_s
+        de = trim["elevator_deg"] + (3.0 if t < onset_s else 4.0) * math.sin(t)
+        plant.command(Command(elevator_deg=de, throttle_norm=trim.get("throttle_norm"),
+                              thrust_lbf=None if "throttle_norm" in trim else trim.get("thrust_lbf")))
+        plant.advance(round(0.1 / plant.dt_s))
+        rows.append((plant.time_s, de, plant.state().elevator_deg))
+    return np.array(rows)
+
+
+def test_a_hold_freezes_the_elevator_wherever_it_is_at_the_onset_on_jsbsim():
+    """elevator-stuck:hold@5 on the c182 in powered cruise: the surface follows the commands until 5 s, then
+    stays where it was at that moment (JSBSim's own surface angle) for 30 s whatever is commanded; the plant names
+    the angle it froze at, and counts the refused commands."""
+    plant = make_plant("c182", altitude_agl_ft=4000.0, impairments=(parse_impairment("elevator-stuck:hold@5"),))
+    rows = _fly_a_hold(plant, 5.0, 35.0)
+    before, after = rows[rows[:, 0] < 4.95], rows[rows[:, 0] > 5.35]
+    assert np.abs(before[:, 2] - before[:, 1]).max() < 0.05  # it moved with the commands
+    assert np.ptp(before[:, 2]) > 4.0
+    frozen = plant.impairments[0]
+    assert isinstance(frozen, ElevatorStuck) and not frozen.hold
+    at_onset = rows[np.argmin(np.abs(rows[:, 0] - 5.0)), 2]
+    assert frozen.angle_deg == pytest.approx(at_onset, abs=0.3)
+    assert np.abs(after[:, 2] - frozen.angle_deg).max() < 0.05, "the surface left its frozen angle"
+    assert np.ptp(after[:, 1]) > 6.0  # while the commands went on moving
+    assert any("elevator-stuck:hold: frozen where it was at the onset" in e for _, e in plant.events)
+    assert plant.stats()["refused_elevator_writes"] >= 295
+    plant.close()
+
+
+def test_a_hold_on_the_design_plant_freezes_its_elevator_too():
+    from aircraft.design_plant import DesignModelPlant
+    from aircraft.registry import spec
+
+    plant = DesignModelPlant(spec("design"), altitude_agl_ft=3000.0, airspeed_fps=220.1,
+                             impairments=(parse_impairment("elevator-stuck:hold@2"),))
+    rows = _fly_a_hold(plant, 2.0, 12.0)
+    frozen = plant.impairments[0]
+    assert not frozen.hold and math.isfinite(frozen.angle_deg)
+    after = rows[rows[:, 0] > 2.05]
+    assert np.abs(after[:, 2] - frozen.angle_deg).max() < 1e-9
+
+
+def test_a_hold_is_not_checked_against_the_travel_and_flies_a_landing_to_a_recorded_outcome():
+    """A hold's angle is not known before its onset: no angle to refuse, no reach to check before flight; the
+    SOSM flies on the state alone. Frozen at the cruise trim (≈ +6°, the elevator of 124 KCAS) from 4,500 ft, thrust
+    alone cannot slow it to a landing speed: the landing ends as what it is, with the reason (issue 20 is to do
+    better), never as an error."""
+    from landing.run import run_scenario
+    from landing.scenario import Scenario
+
+    s = Scenario(controller="sosm", impairments=("elevator-stuck:hold@30",), altitude_ft=4500.0,
+                 downrange_ft=100_000.0, t_max_s=1800.0)
+    assert s.impairments[0].hold and s.as_row()["impairments"] == "elevator-stuck:hold@30"
+    result = run_scenario(s)
+    td = result.touchdown
+    assert td.outcome in ("landed", "hard", "crash") and td.reason, (td.outcome, td.reason)
+    h = result.history
+    late = np.asarray(h["time_s"]) > 31.0
+    surface = np.asarray(h["elevator_deg"])[late]
+    assert np.ptp(surface) < 0.05 and abs(surface[0]) > 1.0, (surface.min(), surface.max())

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from aircraft.impairments import COMMANDED, ControlSet, refused
+from aircraft.impairments import COMMANDED, ControlSet, latch_due, refused
 from aircraft.jsbsim import properties as P
 from aircraft.jsbsim.actuation import Actuators
 from aircraft.jsbsim.build import Start, build, wind_north_east_fps
@@ -119,6 +119,9 @@ class JSBSimPlant:
         t = self._steps * self.dt_s
         c = self._resolved
         self._commanded.copy_to(c)
+        if self._steps >= self._next_onset_step:  # (a hold latches the surface where it is, before it applies)
+            self.impairments, latched = latch_due(self.impairments, t, self._surfaces)
+            self.events.extend((t, e) for e in latched)
         for imp in self.impairments:
             imp.apply(c, t)
         if self._steps >= self._next_onset_step:
@@ -130,6 +133,10 @@ class JSBSimPlant:
         else:
             self.actuators.throttle(c.throttle_norm)
         self._saturated = self.actuators.write(c, aileron_held=self._aileron_held)
+
+    def _surfaces(self) -> dict:
+        """The surfaces an impairment may latch at its onset, where they are now."""
+        return {"elevator_deg": self.io.get(P.ELEVATOR_POS_DEG)}
 
     def _track_onsets(self, t: float) -> None:
         """Report the impairments active at ``t`` for the first time (an event each), note whether the aileron is
