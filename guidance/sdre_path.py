@@ -49,9 +49,8 @@ from core.errors import InputError, LawFailure, choice, finite
 from core.jit import as_record, fields_of, kernel, record, record_dtype, slots
 from core.state import AircraftState, Command, LandingTarget
 from core.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
-from guidance import glide_path, riccati
-from guidance.approach import (POLAR, ApproachPlan, final_approach, plan_approach, polar_density, polar_gamma,
-                               polar_gamma_mean, polar_gamma_turn, tas)
+from guidance import riccati
+from guidance.approach import POLAR, ApproachPlan, plan_approach, polar_density, polar_gamma_mean, polar_gamma_turn
 from guidance.navigation import NAV, PathGuidance, PathPlan, nav_stats, nav_step, reset_nav
 from guidance.observer import estimate, observer_dtype, observer_record, observer_step
 from guidance.roots import RTOL, brentq_for

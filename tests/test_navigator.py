@@ -11,7 +11,6 @@ no energy (``short_plans``), whatever the wind estimate's last digits.
 import math
 
 import numpy as np
-import pytest
 
 from core.jit import as_record, fields_of, record
 from guidance import glide_path as G
