@@ -7,9 +7,9 @@ below 300 ft AGL but the final's small alignment (the history's bank), stabilize
 
 The default run flies a few sites of each kind (behind, beside, across, in a crosswind, nearer than the straight
 glide), and the baseline on the same planner; the issue's matrices are ``slow`` (``pytest -m slow
-tests/test_path_landing.py``): 122 of their 126 pass (issue 19 is open; ``docs/notes/issue-19.md`` lists the four that
-fail and why: a calm site behind and across from 3000 ft, 55 kft straight ahead, a 20 kt headwind and a 20 kt wind
-from the left of the final).
+tests/test_path_landing.py``): 110 of their 115 pass (issue 19 is open; ``docs/notes/issue-19.md`` lists the five that
+fail and why: a calm site behind and across from 3000 ft, a 20 kt headwind, a 20 kt wind from the left of the final,
+and two c172p landings in a 10 kt headwind that go in nose first).
 """
 
 import math
