@@ -66,6 +66,9 @@ N_W = sum(OBSERVER_SIZES)
 #: 2026-12-21, before this correction)
 SDRE_PATH_GUIDANCE = PathGuidance(float_short_ft=187.0)
 
+#: the 3-D final's speed band closes its fast end below this main-wheel height (ft)
+FINAL_TAPER_FT = 300.0
+
 #: what the law reports (``internals()``), in the order of ``internals_values()``
 INTERNALS = ("tau_s", "gamma_c_deg", "U_ref_fps", "theta_ref_deg", "elevator_ref_deg", "elevator_ad_deg",
              "sink_cmd_fps", "energy_ft", "alpha_ref_deg", "E_U_hat_fps2", "E_alpha_hat_radps", "E_q_hat_radps2",
@@ -361,7 +364,11 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
             # the air: the ground slope times the ground speed over the airspeed)
             ratio = min(max(gs / U, 0.3), 2.0) if U > 1.0 else 1.0
             gamma_c = -math.atan2((E - L.E_gate_ft) * ratio, max(L.x_gate_ft - X, 300.0))
-            v_lo, v_hi = L.v_app_kcas - L.app_slow_kt, L.v_app_kcas + L.app_fast_kt
+            # (the band's fast end closes in from FINAL_TAPER_FT to a quarter of it at the gate: a final that
+            # arrives fast floats long and touches nose first, the c172p's in a headwind did at 70-75 KCAS)
+            taper = (hw - L.h_flare_ft) / (FINAL_TAPER_FT - L.h_flare_ft)
+            taper = 0.25 if taper < 0.25 else (1.0 if taper > 1.0 else taper)
+            v_lo, v_hi = L.v_app_kcas - L.app_slow_kt, L.v_app_kcas + L.app_fast_kt * taper
         elif final:  # stabilized final: the approach speed
             gamma_c = L.gamma_app_rad
             v_lo = v_hi = L.v_app_kcas
