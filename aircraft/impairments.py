@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
-from core.errors import InputError, finite
+from core.errors import InputError, PlantFailure, finite
 
 #: the controls a plant writes
 CONTROLS = ("elevator", "throttle", "aileron", "rudder", "flaps")
@@ -61,6 +61,7 @@ class Impairment(Protocol):
     syntax: ClassVar[str]  # how it is written, for help and refusals
     holds: ClassVar[tuple[str, ...]]  # the controls it holds (a subset of CONTROLS)
     onset_s: float
+    hold: bool  # to be latched by the plant at its onset (:meth:`latched`)
 
     @property
     def label(self) -> str: ...
@@ -97,6 +98,7 @@ class _Timed:
     """Onset handling shared by the impairments (each is a frozen dataclass with ``onset_s``)."""
 
     onset_s: float
+    hold: ClassVar[bool] = False  # (overridden by an impairment that is completed at its onset)
 
     def active(self, t_s: float) -> bool:
         return t_s >= self.onset_s
@@ -183,8 +185,8 @@ class ElevatorStuck(_Timed):
         if self.angle_deg is not None:
             return self
         angle = surfaces.get("elevator_deg", math.nan)
-        if not math.isfinite(angle):
-            raise ValueError(f"elevator-stuck:hold: no finite elevator angle to hold at its onset ({angle!r})")
+        if not math.isfinite(angle):  # (the plant's state gone non-finite: the plant cannot go on)
+            raise PlantFailure(f"elevator-stuck:hold: no finite elevator angle to hold at its onset ({angle!r})")
         return ElevatorStuck(angle_deg=float(angle), onset_s=self.onset_s)
 
     @classmethod
@@ -298,7 +300,7 @@ def check_impairments(impairments, spec) -> None:
 def latch_due(impairments: tuple, t_s: float, surfaces) -> tuple[tuple, list[str]]:
     """The impairments with those active at ``t_s`` latched (:meth:`latched`) from the surfaces now:
     ``surfaces()`` gives them (called only if one is due); and the events of the latching."""
-    due = [k for k, imp in enumerate(impairments) if getattr(imp, "hold", False) and imp.active(t_s)]
+    due = [k for k, imp in enumerate(impairments) if imp.hold and imp.active(t_s)]
     if not due:
         return impairments, []
     now = surfaces()

@@ -87,7 +87,11 @@ class BaselinePath:
     polars: dict
     flaps: tuple
     flaps_deg: float | None = None
-    g_fps2: float = 32.174
+
+    @property
+    def g_fps2(self) -> float:
+        """Gravity of the polars' aircraft."""
+        return next(iter(self.polars.values())).aircraft.g_fps2
 
     def plan(self, state: AircraftState, target: LandingTarget, flare_height_ft: float, *, explain: bool = True):
         """The plan from ``state`` to ``target`` (a :class:`~guidance.navigation.PathPlan`) or why there is none."""
@@ -121,10 +125,9 @@ class BaselineLaw:
             self.nav = Navigator(self.path.guidance, g.flare_height_ft)
             self.nav.reset(state, target, plan)
             a = plan.approach
-            self._final = (a.x_key_ft, a.h_key_ft, a.x_gate_ft, a.h_flare_ft, a.E_key_ft)
-            self._v_app_kcas, self._v_fe_kcas = a.config.v_approach_kcas, a.config.v_flap_extend_kcas
+            self._final = (a.x_key_ft, a.h_key_ft, a.x_gate_ft, a.h_flare_ft)
+            self._v_app_kcas = a.config.v_approach_kcas
             self._v_glide_kcas = plan.V_plan_kcas  # the glide the plan's energy budget is made at
-            self._flaps_plan, self._flap_cmd = a.config.flaps_deg, None
         self.target = target
         self.h0_ft = state.wheel_height_ft
         self.x0_ft = state.downrange_ft
@@ -154,7 +157,7 @@ class BaselineLaw:
         nav.update(t_s, s, self.path.g_fps2)
         if not nav.nav.final:
             return h, nav.energy_error_ft()
-        x_key, h_key, x_gate, h_gate, _E_key = self._final
+        x_key, h_key, x_gate, h_gate = self._final
         x = float(nav.nav.x_equiv_ft)
         h_line = h_gate + (h_key - h_gate) * max(0.0, (x_gate - x) / (x_gate - x_key))
         return h_line, h - h_line
@@ -171,8 +174,6 @@ class BaselineLaw:
             v_glide = self._v_glide_kcas
             h_path, excess = self._on_path(t_s, s, h)
             v_app, h_app = self._v_app_kcas, self._final[1]  # the plan's approach speed, from its key point
-            if self._flap_cmd is None and self._flaps_plan > 0 and self.nav.nav.final and v <= self._v_fe_kcas:
-                self._flap_cmd = self._flaps_plan
         else:
             h_path = self.path_height_ft(s.downrange_ft)
             excess = h - h_path
@@ -224,7 +225,7 @@ class BaselineLaw:
             self._internals.update(bank_cmd_deg=bank_deg, energy_error_ft=excess, along_ft=float(nv.along_ft),
                                    cross_ft=float(nv.cross_ft), energy_to_go_ft=float(nv.energy_to_go_ft),
                                    wind_n_fps=float(nv.wn_fps), wind_e_fps=float(nv.we_fps))
-            return Command(elevator_deg=delta_e, flaps_deg=self._flap_cmd, bank_deg=bank_deg)
+            return Command(elevator_deg=delta_e, bank_deg=bank_deg)
         return Command(elevator_deg=delta_e)
 
     def _thrust_mode(self, dt: float, s: AircraftState, h: float, h_path: float) -> Command:

@@ -228,7 +228,7 @@ def reset_nav(nav: np.ndarray, guidance: PathGuidance, plan: PathPlan, t_s: floa
 
 def nav_inputs(state, frame_heading_rad: float) -> tuple:
     """:func:`nav_update`'s measurements from ``state`` after ``t``: (x, y, vg_x, vg_y, V, α, β, φ, θ, ψ) in the
-    track frame of heading ``frame_heading_rad``."""
+    track frame of heading ``frame_heading_rad`` (every law on the 3-D path takes them from here)."""
     gs, trk = state.ground_speed_fps, state.track_rad - frame_heading_rad
     return (state.downrange_ft, state.crossrange_ft, gs * math.cos(trk), gs * math.sin(trk), state.airspeed_tas_fps,
             state.alpha_rad, state.beta_rad, state.phi_rad, state.theta_rad, state.psi_rad - frame_heading_rad)
@@ -303,11 +303,9 @@ def frame_inputs(state, target):
 def measured_wind(state, target) -> tuple[float, float]:
     """The wind the aircraft measures in ``state`` (ground velocity minus air velocity, :mod:`guidance.wind`,
     unfiltered) in ``target``'s track frame (towards x, y; ft/s): what the planner knows before flight."""
-    h0 = math.radians(target.frame_heading_deg)
-    trk = state.track_rad - h0
-    an, ae = air_velocity_ne(state.airspeed_tas_fps, state.alpha_rad, state.beta_rad, state.phi_rad,
-                             state.theta_rad, state.psi_rad - h0)
-    wn, we = state.ground_speed_fps * math.cos(trk) - an, state.ground_speed_fps * math.sin(trk) - ae
+    _x, _y, vg_x, vg_y, V, alpha, beta, phi, theta, psi = nav_inputs(state, math.radians(target.frame_heading_deg))
+    an, ae = air_velocity_ne(V, alpha, beta, phi, theta, psi)
+    wn, we = vg_x - an, vg_y - ae
     return (wn, we) if math.isfinite(wn) and math.isfinite(we) else (0.0, 0.0)
 
 

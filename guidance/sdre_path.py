@@ -51,7 +51,7 @@ from core.state import AircraftState, Command, LandingTarget
 from core.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import riccati
 from guidance.approach import POLAR, ApproachPlan, plan_approach, polar_density, polar_gamma_mean, polar_gamma_turn
-from guidance.navigation import NAV, PathGuidance, PathPlan, nav_stats, nav_step, reset_nav
+from guidance.navigation import NAV, PathGuidance, PathPlan, nav_inputs, nav_stats, nav_step, reset_nav
 from guidance.observer import estimate, observer_dtype, observer_record, observer_step
 from guidance.roots import RTOL, brentq_for
 
@@ -699,12 +699,9 @@ class SDREPathLaw:
         pending = self._flaps_in != self.plan.config.flaps_deg
         if self.path_guidance:
             pending = pending and bool(self._nav_final[0])
-            h0, gs = self._h0_rad, s.ground_speed_fps
-            trk = s.track_rad - h0
-            status = update_path(self.rec, t_s, s.airspeed_tas_fps, s.alpha_rad, s.q_radps, s.altitude_agl_ft,
-                                 s.theta_rad, s.wheel_height_ft, gs, s.sink_rate_fps, pending, s.downrange_ft,
-                                 s.crossrange_ft, gs * math.cos(trk), gs * math.sin(trk), s.beta_rad, s.phi_rad,
-                                 s.psi_rad - h0)
+            x, y, vg_x, vg_y, U, alpha, beta, phi, theta, psi = nav_inputs(s, self._h0_rad)
+            status = update_path(self.rec, t_s, U, alpha, s.q_radps, s.altitude_agl_ft, theta, s.wheel_height_ft,
+                                 s.ground_speed_fps, s.sink_rate_fps, pending, x, y, vg_x, vg_y, beta, phi, psi)
         else:
             status = update(self.rec, t_s, s.airspeed_tas_fps, s.alpha_rad, s.q_radps, s.altitude_agl_ft,
                             s.theta_rad, s.wheel_height_ft, s.downrange_ft, s.ground_speed_fps, s.sink_rate_fps,

@@ -130,9 +130,9 @@ def _json_value(v):
 
 def headline(scenario: Scenario) -> str:
     imp = ", ".join(i.label for i in scenario.impairments)
-    where = f"target {scenario.target().downrange_ft:,.0f} ft"
+    t = scenario.target()
+    where = f"target {t.downrange_ft:,.0f} ft"
     if not scenario.straight_ahead:
-        t = scenario.target()
         bearing = scenario.heading_deg if scenario.site_bearing_deg is None else scenario.site_bearing_deg
         where = (f"runway {math.hypot(t.downrange_ft, t.crossrange_ft):,.0f} ft away at bearing {bearing:g}, "
                  f"heading {(t.runway_heading_deg + t.frame_heading_deg) % 360.0:g}")

@@ -28,9 +28,18 @@ def _held(scenario, cls):
     return next((i for i in scenario.impairments if isinstance(i, cls)), None)
 
 
+def _stuck_flap(scenario, law: str):
+    """The scenario's :class:`FlapsStuck`, or None; refused (:class:`Unreachable`) unless its angle is one of the
+    spec's flap settings, which ``law`` plans with."""
+    spec, flaps = scenario.spec, _held(scenario, FlapsStuck)
+    if flaps is not None and spec.flap_setting(flaps.angle_deg) is None:
+        raise Unreachable(f"{law} plans with the {spec.name}'s flap settings "
+                          f"{', '.join(f'{f.flaps_deg:g}' for f in spec.flaps)} deg; flaps stuck at "
+                          f"{flaps.angle_deg:g} deg is none of them")
+    return flaps
+
+
 # ------------------------------------------------------------------------------ baseline
-
-
 def make_baseline(scenario, plant):
     """The classical baseline: straight ahead on the initial track (guidance "straight"), or on the 3-D path to
     a runway anywhere (guidance "path": the SDRE's planner and navigator, :class:`guidance.navigation.PathGuidance`'s
@@ -60,15 +69,9 @@ def make_baseline(scenario, plant):
         if not spec.flaps or spec.jsbsim_model is None:
             raise Unreachable(f"baseline on the 3-D path plans on a JSBSim aircraft with a flap table (not the "
                               f"{spec.name})")
-        flaps = _held(scenario, FlapsStuck)
-        if flaps is not None and spec.flap_setting(flaps.angle_deg) is None:
-            raise Unreachable(f"baseline plans with the {spec.name}'s flap settings "
-                              f"{', '.join(f'{f.flaps_deg:g}' for f in spec.flaps)} deg; flaps stuck at "
-                              f"{flaps.angle_deg:g} deg is none of them")
-        polars = planning_polars(scenario.aircraft)
-        route = BaselinePath(PathGuidance(float_short_ft=b.path_float_short_ft), polars, spec.flaps,
-                             flaps_deg=0.0 if flaps is None else flaps.angle_deg,
-                             g_fps2=next(iter(polars.values())).aircraft.g_fps2)
+        flaps = _stuck_flap(scenario, "baseline")
+        route = BaselinePath(PathGuidance(float_short_ft=b.path_float_short_ft), planning_polars(scenario.aircraft),
+                             spec.flaps, flaps_deg=0.0 if flaps is None else flaps.angle_deg)
         if plant is not None:
             plan = route.plan(plant.state(), scenario.target(), gains.flare_height_ft)
             if isinstance(plan, str):
@@ -169,12 +172,8 @@ def make_sdre(scenario, plant):
                           "guidance 'path' flies to a runway anywhere")
     overrides = {"adaptation": bool(scenario.adaptation), "rate_hz": scenario.law_rate_hz,
                  "guidance": scenario.guidance}
-    flaps = _held(scenario, FlapsStuck)
+    flaps = _stuck_flap(scenario, "sdre")
     if flaps is not None:
-        if spec.flap_setting(flaps.angle_deg) is None:
-            raise Unreachable(f"sdre plans with the {spec.name}'s flap settings "
-                              f"{', '.join(f'{f.flaps_deg:g}' for f in spec.flaps)} deg; flaps stuck at "
-                              f"{flaps.angle_deg:g} deg is none of them")
         overrides["flaps_deg"] = flaps.angle_deg
     law = SDREPathLaw(sdre_config(scenario.aircraft, **overrides))
     if plant is not None:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from aircraft.jsbsim import properties as P
-from aircraft.jsbsim.aero_scale import _model_file, aero_coefficients
+from aircraft.jsbsim.aero_scale import aero_coefficients, model_file
 from aircraft.jsbsim.plant import make_plant
 from core.units import DEG_TO_RAD
 from core.state import Command
@@ -41,8 +41,8 @@ def test_scale_one_on_every_coefficient_reproduces_the_stock_model_exactly(aircr
 
 def _lift_table():
     """CLalpha(alpha) of c182.xml, read from the file (alpha rad, CL)."""
-    root = ET.parse(_model_file("c182")).getroot()
-    f = next(f for f in root.iter("function") if f.get("name") == "aero/coefficient/CLalpha")
+    root = ET.parse(model_file("c182")).getroot()
+    f = next(f for f in root.iter("function") if f.get("name") == P.AERO_COEFFICIENT_PREFIX + "CLalpha")
     data = np.array(f.find(".//tableData").text.split(), dtype=float).reshape(-1, 2)
     return data[:, 0], data[:, 1]
 
@@ -66,7 +66,7 @@ def test_lift_slope_scale_lowers_the_trimmed_alpha_as_lift_theory_says():
     # the coefficient itself is k times the table at the trimmed alpha (JSBSim's own output property)
     io = up.io
     qbar_s = io.get(P.QBAR_PSF) * 174.0  # c182.xml wing area 174 ft^2; kCLge = 1 far above ground
-    force = io.node(P.Prop("aero/coefficient/CLalpha", "lbf", -1e6, 1e6, False, "test read")).get_double_value()
+    force = io.node(P.Prop(P.AERO_COEFFICIENT_PREFIX + "CLalpha", "lbf", -1e6, 1e6, False, "test read")).get_double_value()
     assert force / qbar_s == pytest.approx(k * np.interp(measured, a_tab, cl_tab), rel=1e-6)  # float rounding
 
 

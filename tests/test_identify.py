@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from aircraft.jsbsim import properties as P
-from aircraft.jsbsim.aero_scale import jsbsim_root
+from aircraft.jsbsim.aero_scale import model_file
 from aircraft.c182 import C182
 from aircraft.longitudinal import PaperIModel
 from aircraft.jsbsim.identify import (
@@ -30,12 +30,12 @@ from core.errors import InputError
 
 # --- the aircraft files, read here independently of the module -----------------------------------------------------
 def _xml(model):
-    return ET.parse(jsbsim_root() / "aircraft" / model / f"{model}.xml").getroot()
+    return ET.parse(model_file(model)).getroot()
 
 
 def _fn(model, name):
     for f in _xml(model).iter("function"):
-        if f.get("name") == f"aero/coefficient/{name}":
+        if f.get("name") == P.AERO_COEFFICIENT_PREFIX + name:
             return f
     raise KeyError(name)
 

@@ -99,6 +99,26 @@ def test_the_baseline_flies_the_same_planner_to_the_runway(bearing_deg, runway_d
     assert result.law_stats["plan_short"] == 0.0 and result.law_stats["plan_replans"] >= 1.0
 
 
+@pytest.mark.parametrize("controller", ["sdre", "baseline"])
+def test_the_landing_turns_with_the_start_heading(controller):
+    """The same landing seen from two start headings, 0° and 135° true: the runway 28 kft away 90° right of the
+    start heading, landing back towards it, a 10 kt wind from 65° right of it — everything turned by 135° together.
+    The touchdown relative to the runway is the same (within 100 ft along, 10 ft across, 1° of track; JSBSim's
+    round Earth is not quite invariant): a heading left out of, or added twice to, the navigator's track frame, or
+    the wind rotated the wrong way, would land the turned one elsewhere. (The baseline lands ~2.8 kft short here, in
+    both: its wind weakness, docs/notes/issue-19.md; the frame is what is tested.)"""
+    got = []
+    for h in (0.0, 135.0):
+        s = Scenario(controller=controller, guidance="path", altitude_ft=5000.0, heading_deg=h,
+                     site_bearing_deg=(h + 90.0) % 360.0, site_distance_ft=28_000.0,
+                     runway_heading_deg=(h + 180.0) % 360.0, wind_speed_kt=10.0, wind_from_deg=(h + 65.0) % 360.0)
+        td = run_scenario(s).touchdown
+        assert td.outcome == "landed", (h, td.outcome, td.reason)
+        got.append((td.along_error_ft, td.cross_error_ft, td.track_error_deg))
+    (a0, c0, t0), (a1, c1, t1) = got
+    assert abs(a1 - a0) <= 100.0 and abs(c1 - c0) <= 10.0 and abs(t1 - t0) <= 1.0, got
+
+
 def test_the_wind_estimate_is_the_plants_wind():
     """The law's estimate (ground velocity minus air velocity, filtered) against the scenario's wind: within
     1.5 ft/s at the touchdown (turbulence off: the steady wind; its error is the air data's α/β at the CG)."""

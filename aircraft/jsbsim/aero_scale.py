@@ -31,25 +31,31 @@ def jsbsim_root() -> Path:
     return Path(jsbsim.get_default_root_dir())
 
 
-def _model_file(aircraft: str) -> Path:
+def model_file(aircraft: str) -> Path:
+    """The stock aircraft file of JSBSim's ``aircraft`` model."""
     return jsbsim_root() / "aircraft" / aircraft / f"{aircraft}.xml"
+
+
+def _coefficient(function: ET.Element) -> str | None:
+    """The coefficient name of an ``<function name="aero/coefficient/NAME">``, None for any other function."""
+    name = function.get("name") or ""
+    return name[len(COEFFICIENT_PREFIX):] if name.startswith(COEFFICIENT_PREFIX) else None
 
 
 @functools.lru_cache(maxsize=None)
 def aero_coefficients(aircraft: str) -> tuple[str, ...]:
     """Names of the aerodynamic coefficient functions in the stock model (``CLalpha``, ``Cmq``, ...)."""
-    root = ET.parse(_model_file(aircraft)).getroot()
-    return tuple(f.get("name")[len(COEFFICIENT_PREFIX):] for f in root.iter("function")
-                 if (f.get("name") or "").startswith(COEFFICIENT_PREFIX))
+    root = ET.parse(model_file(aircraft)).getroot()
+    return tuple(name for f in root.iter("function") if (name := _coefficient(f)) is not None)
 
 
 def scaled_model_xml(aircraft: str, scales: dict[str, float]) -> ET.ElementTree:
     """The stock model's element tree with each coefficient in ``scales`` multiplied by its factor."""
-    tree = ET.parse(_model_file(aircraft))
+    tree = ET.parse(model_file(aircraft))
     found = {}
     for f in tree.getroot().iter("function"):
-        name = (f.get("name") or "")[len(COEFFICIENT_PREFIX):]
-        if not (f.get("name") or "").startswith(COEFFICIENT_PREFIX) or name not in scales:
+        name = _coefficient(f)
+        if name not in scales:
             continue
         body = [c for c in f if c.tag != "description"]
         if len(body) != 1:
@@ -76,7 +82,7 @@ def scaled_model_dir(aircraft: str, scales: dict[str, float]):
     """Yield an aircraft directory (``.../aircraft``) holding the scaled copy of ``aircraft``; removed after."""
     tmp = Path(tempfile.mkdtemp(prefix=f"landing-aero-{aircraft}-"))
     try:
-        src = _model_file(aircraft).parent
+        src = model_file(aircraft).parent
         dst = tmp / "aircraft" / aircraft
         shutil.copytree(src, dst)
         scaled_model_xml(aircraft, scales).write(dst / f"{aircraft}.xml", encoding="utf-8", xml_declaration=True)

@@ -64,7 +64,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from aircraft.jsbsim import properties as P
-from aircraft.jsbsim.aero_scale import jsbsim_root
+from aircraft.jsbsim.aero_scale import model_file
 from aircraft.longitudinal import LongitudinalAircraft
 from aircraft.jsbsim.build import silence_jsbsim
 from aircraft.registry import spec as aircraft_spec
@@ -217,7 +217,7 @@ class Identification:
 # --- sampling -------------------------------------------------------------------------------------------------
 def _aero_functions(model: str) -> dict[str, dict[str, bool]]:
     """{axis: {coefficient property path: depends on α̇}} for the DRAG, LIFT and PITCH axes of the stock file."""
-    root = ET.parse(jsbsim_root() / "aircraft" / model / f"{model}.xml").getroot()
+    root = ET.parse(model_file(model)).getroot()
     aero = root.find("aerodynamics")
     out: dict[str, dict[str, bool]] = {}
     for axis in aero.findall("axis"):
