@@ -33,6 +33,9 @@ class ControlRanges:
     #: the gain of the FCS's aerosurface_scale (rad per deg of the range): 0.01745 in the c182, c172p and pa28
     #: files, so a command at a stop puts the surface at 0.99985 of the range's number
     fcs_gain_rad_per_deg: float = 0.01745
+    #: the throttle's fastest travel (full travel per second) as a hand or an engine's actuator moves it: the
+    #: JSBSim plant slews a law's throttle (and its thrust loop's) at this rate; an impairment's hold is not slewed
+    throttle_rate_per_s: float = 0.5
 
     def __post_init__(self):
         for name in ("elevator_deg", "aileron_deg"):

@@ -212,18 +212,27 @@ class PathGuidance:
 def reset_nav(nav: np.ndarray, guidance: PathGuidance, plan: PathPlan, t_s: float, flare_height_ft: float) -> None:
     """A :data:`NAV` record ``nav`` (one element) set for a flight: the plan's first path, the wind estimator,
     ``guidance``'s limits; the first update at ``t_s`` replans in the wind measured then."""
+    reset_nav_path(nav, guidance, plan.path, plan.V_plan_fps, plan.status, t_s, flare_height_ft,
+                   x_key_ft=plan.approach.x_key_ft, x_aim_ft=plan.approach.x_target_ft)
+
+
+def reset_nav_path(nav: np.ndarray, guidance: PathGuidance, path: np.ndarray, V_fps: float, status: int, t_s: float,
+                   flare_height_ft: float, *, x_key_ft: float = 0.0, x_aim_ft: float = 0.0) -> None:
+    """:func:`reset_nav` from a path record (:data:`~guidance.glide_path.GLIDE`) planned at the true airspeed
+    ``V_fps`` with ``status``; ``x_key_ft``, ``x_aim_ft``: the longitudinal law's downrange coordinate of the key
+    and aim points (output ``x_equiv_ft``; a law that flies the energy to go itself may leave them 0)."""
     nav[...] = 0
-    nav["path"] = plan.path
+    nav["path"] = path
     nav["wind"]["tau_s"] = guidance.wind_tau_s
     nv = fields_of(as_record(nav))
     nv.replan_s, nv.energy_band_ft = guidance.replan_s, guidance.energy_band_ft
-    nv.L1_ft = guidance.L1_damping * guidance.L1_period_s * plan.V_plan_fps / math.pi  # Park, Deyst & How: ζ P V / π
+    nv.L1_ft = guidance.L1_damping * guidance.L1_period_s * V_fps / math.pi  # Park, Deyst & How: ζ P V / π
     nv.bank_max_rad, nv.bank_low_rad = math.radians(guidance.bank_max_deg), math.radians(guidance.bank_low_deg)
     nv.bank_flare_rad, nv.low_height_ft = math.radians(guidance.bank_flare_deg), guidance.low_height_ft
     nv.flare_height_ft = flare_height_ft
-    nv.x_key_ft, nv.x_aim_ft = plan.approach.x_key_ft, plan.approach.x_target_ft
+    nv.x_key_ft, nv.x_aim_ft = x_key_ft, x_aim_ft
     nv.t_next_s = t_s
-    nv.status = plan.status
+    nv.status = status
 
 
 def nav_inputs(state, frame_heading_rad: float) -> tuple:
@@ -248,6 +257,12 @@ class Navigator:
         self.plan = plan
         self._h0 = math.radians(target.frame_heading_deg)
         reset_nav(self.rec, self.guidance, plan, state.time_s, self.flare_height_ft)
+
+    def reset_path(self, state, target, path: np.ndarray, V_fps: float, status: int) -> None:
+        """:meth:`reset` from a path record planned at ``V_fps`` (:func:`reset_nav_path`); no :class:`PathPlan`."""
+        self.plan = None
+        self._h0 = math.radians(target.frame_heading_deg)
+        reset_nav_path(self.rec, self.guidance, path, V_fps, status, state.time_s, self.flare_height_ft)
 
     def update(self, t_s: float, state, g_fps2: float) -> int:
         """One step at ``t_s``; the outputs are the record's (``self.nav``: bank_cmd_rad, x_equiv_ft, final,

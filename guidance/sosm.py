@@ -106,23 +106,55 @@ class SOSMController:
         self.last = {}
 
     def update(self, sigma: float, qbar_S_over_m: float, theta_rad: float) -> float:
+        """C_T for σ (ft/s), q̄S/m (ft/s² per unit C_T) and θ (rad): eqs (53)–(54), (42), (41)."""
+        g = self.gains
+        u_cmd = self._u_cmd(sigma)
+        C_T = thrust_coefficient(u_cmd, qbar_S_over_m, theta_rad, g.C_T_max, self._sin_min, g.inversion)  # (42)
+        u_applied = qbar_S_over_m * C_T * math.sin(theta_rad)  # eq. (41) with the clipped C_T
+        st = math.sin(theta_rad) if g.inversion == "paper" else abs(math.sin(theta_rad))
+        # C_T grows with ũ·st, so ω̇·st > 0 pushes C_T up, < 0 pushes it down.
+        self._advance(sigma, u_cmd, u_applied, st, C_T >= g.C_T_max, C_T <= 0.0, "C_T", C_T)
+        return C_T
+
+    def update_affine(self, sigma: float, b: float, v_lo: float, v_hi: float,
+                      u_applied: float | None = None) -> float:
+        """The same law for a control v that enters σ̇ as ũ = b·v (b > 0): v = ũ/b held within [v_lo, v_hi]
+        (the conditional integration of ω against those limits). ``u_applied``: the ũ the plant applied, if it is
+        measured (the differentiator is fed it); else b·v."""
+        if not b > 0.0:
+            raise FloatingPointError(f"SOSM law: control gain b = {b} is not positive")
+        u_cmd = self._u_cmd(sigma)
+        v = min(max(u_cmd / b, v_lo), v_hi)
+        self._advance(sigma, u_cmd, b * v if u_applied is None else u_applied, 1.0, v >= v_hi, v <= v_lo,
+                      "v", v)
+        return v
+
+    def _u_cmd(self, sigma: float) -> float:
+        """ũ of eq. (53): −z_1 − κ1 |σ|^ν1 sign σ + ω."""
         g = self.gains
         z1 = float(self.diff.z[1]) if self.diff.n >= 1 else 0.0
         sgn = math.copysign(1.0, sigma) if sigma != 0.0 else 0.0
-        a = abs(sigma)
-        u_cmd = -z1 - g.kappa1 * a**g.nu1 * sgn + self.omega  # eq. (53)
-        C_T = thrust_coefficient(u_cmd, qbar_S_over_m, theta_rad, g.C_T_max, self._sin_min, g.inversion)  # (42)
-        u_applied = qbar_S_over_m * C_T * math.sin(theta_rad)  # eq. (41) with the clipped C_T
-        omega_dot = -g.kappa2 * a**g.nu2 * sgn  # eq. (54)
-        st = math.sin(theta_rad) if g.inversion == "paper" else abs(math.sin(theta_rad))
-        # C_T grows with ũ·st, so ω̇·st > 0 pushes C_T up, < 0 pushes it down.
-        saturated = (C_T >= g.C_T_max and omega_dot * st > 0) or (C_T <= 0.0 and omega_dot * st < 0)
+        self._z1 = z1
+        return -z1 - g.kappa1 * abs(sigma)**g.nu1 * sgn + self.omega
+
+    def _advance(self, sigma: float, u_cmd: float, u_applied: float, direction: float, at_hi: bool, at_lo: bool,
+                 name: str, value: float) -> None:
+        """ω by eq. (54) (frozen, with ``anti_windup``, while the control is at a limit and ω̇·direction pushes
+        further into it) and the differentiator by eqs (48)–(52), fed the applied ũ; the internals."""
+        g = self.gains
+        sgn = math.copysign(1.0, sigma) if sigma != 0.0 else 0.0
+        omega_dot = -g.kappa2 * abs(sigma)**g.nu2 * sgn  # eq. (54)
+        saturated = (at_hi and omega_dot * direction > 0) or (at_lo and omega_dot * direction < 0)
         if not (g.anti_windup and saturated):
             self.omega += self.dt_s * omega_dot
         self.diff.step(sigma, u_applied)  # eqs (48)–(52), z advanced to the next sample
-        self.last = {"sigma": sigma, "omega": self.omega, "phi_hat": z1, "u_tilde_cmd": u_cmd,
-                     "u_tilde": u_applied, "C_T": C_T}
+        self.last = {"sigma": sigma, "omega": self.omega, "phi_hat": self._z1, "u_tilde_cmd": u_cmd,
+                     "u_tilde": u_applied, name: value}
         for k, v in self.last.items():
             if not math.isfinite(v):
                 raise FloatingPointError(f"SOSM law produced non-finite {k}={v}")
-        return C_T
+
+    def shift(self, delta_sigma: float) -> None:
+        """σ's reference moved by ``delta_sigma`` (a replan): the differentiator's z_0 moved with it, so that the
+        estimates of φ and its derivatives carry on."""
+        self.diff.z[0] += delta_sigma

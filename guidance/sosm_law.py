@@ -57,6 +57,39 @@ class SOSMLawConfig:
         finite("wing_area_ft2", self.wing_area_ft2, lo=1.0, lo_open=True)
 
 
+class FreezeRecovery:
+    """The freeze transient's recovery (ours, not the paper's): a pitch damper on the throttle (power when the
+    nose drops), and flaps out if the freeze is nose-up enough to zoom past 30° (measured on JSBSim c182: −2°
+    from 220.1 ft/s reaches 54° pitch at idle, 22° with flaps 30), then flaps 10, 0. Done once the schedule has
+    run and the pitch rate is below 1 deg/s. ``config``: the ``recovery_*`` fields of :class:`SOSMLawConfig`."""
+
+    def __init__(self, config):
+        self.config = config
+        self.internals: dict[str, float] = {}
+
+    def reset(self, state: AircraftState) -> None:
+        self.t0_s = state.time_s
+        self.flaps_used = state.elevator_deg <= 0.0
+
+    def step(self, t_s: float, state: AircraftState) -> tuple[Command, bool]:
+        """The command at ``t_s`` and whether the recovery is done."""
+        c = self.config
+        dt = t_s - self.t0_s
+        th, q = math.degrees(state.theta_rad), math.degrees(state.q_radps)
+        # Latched: the surface reaches its frozen angle a moment after onset.
+        self.flaps_used = self.flaps_used or state.elevator_deg <= 0.0
+        thr = min(max(-c.recovery_k_theta_per_deg * th - c.recovery_k_q_per_dps * q, 0.0), 1.0)
+        if self.flaps_used:
+            flaps = (c.recovery_flaps_deg if dt < c.recovery_hold_s
+                     else 10.0 if dt < c.recovery_hold_s + c.recovery_stage_s else 0.0)
+            done = dt >= c.recovery_hold_s + 2 * c.recovery_stage_s
+        else:
+            flaps = 0.0
+            done = dt >= c.recovery_hold_s
+        self.internals = {"phase_recover": 1.0, "throttle_cmd_norm": thr, "flaps_cmd_deg": flaps}
+        return Command(throttle_norm=thr, flaps_deg=flaps), done and abs(q) < 1.0
+
+
 class SOSMLaw:
     """Loop adapter for Paper II's SOSM law (protocol of :mod:`core.protocols`)."""
 
@@ -78,32 +111,19 @@ class SOSMLaw:
         self._core.reset(self._sigma(state))
         self._internals, self._updates, self._saturated = {}, 0, 0
         self._phase = "recover" if c.recovery else "sosm"
-        self._t_phase = state.time_s
-        self._flaps_used = c.recovery and state.elevator_deg <= 0.0
+        self._recovery = FreezeRecovery(c)
+        self._recovery.reset(state)
+        self._flaps_used = c.recovery and self._recovery.flaps_used
 
     def _recover(self, t_s: float, state: AircraftState) -> Command:
-        """Freeze transient: pitch damper on the throttle, flaps out if the freeze is nose-up
-        enough to zoom past 30° (measured on JSBSim c182: −2° from 220.1 ft/s reaches 54° pitch
-        at idle, 22° with flaps 30). Then flaps 10, 0; then SOSM on a path from where it is."""
-        c = self.config
-        dt = t_s - self._t_phase
-        th, q = math.degrees(state.theta_rad), math.degrees(state.q_radps)
-        # Latched: the surface reaches its frozen angle a moment after onset.
-        self._flaps_used = self._flaps_used or state.elevator_deg <= 0.0
-        thr = min(max(-c.recovery_k_theta_per_deg * th - c.recovery_k_q_per_dps * q, 0.0), 1.0)
-        if self._flaps_used:
-            flaps = (c.recovery_flaps_deg if dt < c.recovery_hold_s
-                     else 10.0 if dt < c.recovery_hold_s + c.recovery_stage_s else 0.0)
-            done = dt >= c.recovery_hold_s + 2 * c.recovery_stage_s
-        else:
-            flaps = 0.0
-            done = dt >= c.recovery_hold_s
-        if done and abs(q) < 1.0:
+        """The freeze transient (:class:`FreezeRecovery`); then SOSM on a path from where it is."""
+        cmd, done = self._recovery.step(t_s, state)
+        self._flaps_used = self._recovery.flaps_used
+        if done:
             self._phase = "sosm"
-            self._t_phase = t_s
             self.reset_path(state)
-        self._internals = {"phase_recover": 1.0, "throttle_cmd_norm": thr, "flaps_cmd_deg": flaps}
-        return Command(throttle_norm=thr, flaps_deg=flaps)
+        self._internals = self._recovery.internals
+        return cmd
 
     def _plan(self, state: AircraftState, target: LandingTarget):
         """The planned path from the current position to the target (LawFailure if none fits)."""

@@ -58,9 +58,10 @@ def register(subparsers) -> None:
                    help=f"{IMPAIRMENT_SYNTAX}; repeat to combine (default engine-out)")
     p.add_argument("--controller", default="baseline", help=f"one of {', '.join(LAWS)} (default baseline)")
     p.add_argument("--no-adaptation", action="store_true", help="switch the law's adaptive part off (SDRE)")
-    p.add_argument("--guidance", default="straight", help="the engine-out laws' (sdre, baseline) guidance: 'straight' "
-                                                          "(ahead on the initial track) or 'path' (the 3-D path to "
-                                                          "the runway, in the wind it estimates); default straight")
+    p.add_argument("--guidance", default="straight", help="the laws' guidance (sdre, baseline; sosm with the "
+                                                          "elevator frozen): 'straight' (ahead on the initial track) "
+                                                          "or 'path' (the 3-D path to the runway, in the wind it "
+                                                          "estimates); default straight")
     p.add_argument("--wind-profile", default="uniform", metavar="PROFILE",
                    help="the wind's change with height: uniform, power[:ALPHA] (default 1/7) or log[:Z0_FT] (default "
                         "0.1 ft); with a profile --wind-kt is the wind 10 m above the ground, constant above 2,000 ft "

@@ -96,9 +96,14 @@ def make_sosm(scenario, plant):
     if scenario.holds("throttle"):
         raise Unreachable("sosm flies with thrust alone (Paper II); with the engine out it has no control")
     rate = scenario.law_rate_hz if scenario.law_rate_hz >= 20.0 else 60.0
-    gains = SOSMGains(K1=0.05, C_T_max=0.1, inversion="abs", anti_windup=True)
     jsbsim = spec.jsbsim_model is not None
     stuck = _held(scenario, ElevatorStuck)
+    if scenario.guidance == "path":
+        return _sosm_path(scenario, rate, stuck, jsbsim)
+    if not scenario.straight_ahead:
+        raise Unreachable("sosm with guidance 'straight' flies only the runway straight ahead on the initial track; "
+                          "guidance 'path' flies to a runway anywhere")
+    gains = SOSMGains(K1=0.05, C_T_max=0.1, inversion="abs", anti_windup=True)
     # (a hold freezes the elevator wherever it is at the onset: its angle, so its glide, is not known before)
     if jsbsim and stuck is not None and not stuck.hold:
         glide = spec.idle_glide(stuck.angle_deg)
@@ -113,6 +118,24 @@ def make_sosm(scenario, plant):
                 f"frozen at {stuck.angle_deg:+g} deg allows: reachable {near:.0f} ft to unbounded", (near, far))
     return SOSMLaw(SOSMLawConfig(gains=gains, rate_hz=rate, path="flare", touchdown_slope=0.015,
                                  wing_area_ft2=spec.wing_area_ft2, recovery=jsbsim))
+
+
+def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
+    """Paper II's SOSM on the 3-D path (:class:`guidance.sosm_path.SOSMPathLaw`): on a JSBSim aircraft with the
+    elevator frozen (at an angle or where it is at the onset). No reach is checked before flight: the law learns
+    the frozen trim in flight, and a site nearer than the idle glide is reached by a longer path."""
+    from guidance.sosm_path import SOSMPathConfig, SOSMPathLaw
+
+    spec = scenario.spec
+    if not jsbsim:
+        raise Unreachable(f"sosm on the 3-D path flies a JSBSim aircraft (not the {spec.name}); the paper's cases on "
+                          "the design model are `landing paper II`")
+    if stuck is None:
+        raise Unreachable("sosm flies with the elevator frozen (Paper II): give --impairment elevator-stuck:DEG or "
+                          "elevator-stuck:hold")
+    b = spec.baseline
+    limits = {} if b is None else {"max_airspeed_kcas": 1.5 * b.approach_kcas}  # (c182 102, c172p 90 KCAS)
+    return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, **limits))
 
 
 # ------------------------------------------------------------------------------ sdre (Paper I)

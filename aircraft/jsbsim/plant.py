@@ -68,6 +68,9 @@ class JSBSimPlant:
         self._onsets_reported: set[int] = set()
         self._next_onset_step = 0  # resolve at the first step (and report what is active from the start)
         self._aileron_held = False
+        self._throttle_held = False
+        self._throttle_slew = (spec.controls.throttle_rate_per_s, built.trim["throttle_norm"], 0.0)  # rate, last, t
+        self._throttle_target = built.trim["throttle_norm"]  # where a slewing throttle is going
         self._dirty = True
         self._thrust_tracking = False
         self._saturated = False
@@ -131,8 +134,27 @@ class JSBSimPlant:
         if self._thrust_tracking:
             self._thrust_step()
         else:
+            self._throttle_target = c.throttle_norm
+            c.throttle_norm = self._slewed(c.throttle_norm)
             self.actuators.throttle(c.throttle_norm)
         self._saturated = self.actuators.write(c, aileron_held=self._aileron_held)
+
+    def _slew_step(self) -> None:
+        """A slewing throttle a step further towards the law's (every lateral update, until it is there)."""
+        u = self._slewed(self._throttle_target)
+        self._resolved.throttle_norm = u
+        self.actuators.throttle(u)
+
+    def _slewed(self, u: float) -> float:
+        """The throttle ``u`` as the throttle gets there: at most the spec's ``throttle_rate_per_s`` times the time
+        since the last write away from the last (an impairment's hold is written as it is)."""
+        rate, last, t_last = self._throttle_slew
+        t = self._steps * self.dt_s
+        if not self._throttle_held:
+            step = rate * (t - t_last)
+            u = last - step if u < last - step else (last + step if u > last + step else u)
+        self._throttle_slew = (rate, u, t)
+        return u
 
     def _surfaces(self) -> dict:
         """The surfaces an impairment may latch at its onset, where they are now."""
@@ -149,6 +171,7 @@ class JSBSimPlant:
                     self.events.append((t, f"impairment onset: {imp.label}"))
             else:
                 next_onset = min(next_onset, imp.onset_s)
+        self._throttle_held = any(imp.active(t) and "throttle" in imp.holds for imp in self.impairments)
         held = any(imp.active(t) and "aileron" in imp.holds for imp in self.impairments)
         if held and not self._aileron_held:
             fields_of(self.lateral.rec).rudder_banks = True
@@ -161,7 +184,7 @@ class JSBSimPlant:
         c = self._resolved
         u = self._thrust.step(c.thrust_lbf_request, self.sensors.thrust_lbf())
         if u == u:  # a NaN thrust reading: nothing is written (the judge ends the flight at the next law step)
-            c.throttle_norm = u
+            c.throttle_norm = u = self._slewed(u)
             self.actuators.throttle(u)
 
     def _lateral_step(self) -> None:
@@ -206,6 +229,8 @@ class JSBSimPlant:
         while k < end:
             if k % every == 0:
                 self._lateral_step()
+                if not self._thrust_tracking and self._throttle_slew[1] != self._throttle_target:
+                    self._slew_step()
                 if self._wind_ref_ne is not None:
                     self._wind_step()
             if self._dirty or k >= self._next_onset_step:

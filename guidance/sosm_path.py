@@ -1,0 +1,373 @@
+"""Paper II's SOSM + HOSM on the throttle flying the 3-D path, the elevator frozen (issue 20).
+
+The elevator is stuck, the engine runs: thrust and the ailerons are all the law has. The flight has five phases
+(internal ``phase``: 0 recover, 0.5 settle, 1 path, 2 final, 3 flare).
+
+1. ``recover``: the freeze transient (:class:`guidance.sosm_law.FreezeRecovery`: a pitch damper on the throttle,
+   flaps while a nose-up freeze zooms).
+2. ``settle``: wings level, a constant thrust (``settle_thrust_lbf``) plus the phugoid damper (below), until the
+   airspeed's spread over the last ``learn_s`` seconds is below ``settle_kcas_std``; that window's samples are
+   the frozen trim, learnt from the state alone (the law is never told the angle, :func:`learn_trim`): the true
+   airspeed the surface trims at, V_trim (the mean), and the drag there from the energy balance
+   Ė = V (T cos α − D) / W (Ė the slope of a line fitted to E = h + V²/2g, T the measured thrust):
+   D = mean(T cos α) − W Ė / mean(V). With the thrust measured whenever the throttle is closed, T_idle, the
+   idle glide is sin γ_idle = −(D − T_idle) / W: the steepest the throttle gives. A trim outside
+   [``min_airspeed_kcas``, ``max_airspeed_kcas``] ends the flight here as a law failure, the reason stated (no
+   trimmable landing: a jam in cruise holds the surface at the cruise trim, 135 KCAS on the c182).
+3. ``path``: the planner's path (:mod:`guidance.glide_path`: Dubins legs, dogleg, loops over the final's entry
+   circle) at V_trim, its energy a foot ``tan_s = tan γ_idle / (1 + glide_margin)`` straight and ``tan_t`` = the
+   load factor 1 / cos φ_plan times that in the turns (at a fixed α the lift coefficient is fixed, so the drag
+   grows with the lift), so that thrust has both ways to go: ``glide_margin`` of the glide to steepen by closing
+   the throttle, and power to shallow it. Where the shortest path costs more energy than there is (a site beyond
+   the idle glide) the same path is flown at the glide the energy affords, ``(E − E_key) / L``: thrust holds it.
+   The navigator (:mod:`guidance.navigation`) replans when the energy leaves its band, and gives the L1 bank.
+4. The final: a straight line at the plan's glide from the key point (``h_key_ft``) shallowing into Paper II's
+   exponential flare (:class:`guidance.paths.FlarePath`, 100 ft, touchdown slope 0.015) at the aim point, over
+   the ground along the runway's centreline (the line's slope over the ground the air glide's in the wind along
+   the runway); beyond the aim point the touchdown slope goes on below the ground.
+5. The flare (below ``flare_height_ft`` on that line; ``flare_law="height"``): Paper II's own sliding variable on
+   the height, σ = ṡ + K1 s (eq. 35, s = h − h_c), with the thrust's effect on σ̇ taken through the lift:
+   ũ = V T / (W τ_flare) (a thrust step's steady climb V ΔT / W, reached in about τ_flare).
+
+The longitudinal law on the path and the final is Paper II's (eqs 48–54: the super-twisting law on σ with the
+HOSM differentiator's estimate z_1 of the unknown part of σ̇), on a sliding variable of relative degree one in
+the thrust:
+
+    σ = s = E − E_c   (ft),   σ̇ = φ + ũ,   ũ = V T cos α / W   (ft/s),
+
+E the navigator's specific energy (main wheels above the field, the ground velocity less the mean wind) and
+E_c = h_c + V_ref²/2g, h_c the plan's height (the key point's plus the energy to go before the final; the final's
+line after it) and V_ref the airspeed's slow mean (``speed_ref_tau_s``: the frozen trim's speed moves a little
+with the power, and that is not energy to chase). Paper II tracks the height, of relative degree two in the thrust
+(σ = ṡ + K1 s, ũ = T sin θ / m), and inverts sin θ, ≈ 0.07 in a frozen-elevator glide: the thrust's real effect
+on the flight path comes through the speed (the phugoid), which that model lumps into φ, so the law chases its
+own delayed effect (the straight law's throttle cycles 0 → 0.6 every 5 s, issue 20). Thrust changes the energy
+at once (Ė above), so the energy is the output thrust controls; how it splits between height and speed the
+frozen surface decides. φ = −V D / W − Ė_c: the drag's energy loss and the plan's rate, which the HOSM estimates
+(reported as ``phi_hat``); the differentiator is fed the applied ũ, from the measured thrust. A replan or the
+final's start moves σ's reference: the differentiator's z_0 moves with it (:meth:`SOSMController.shift`).
+
+On top of the SOSM's thrust, in every phase but the recovery, a phugoid damper −k_d m θ̇ (θ̇ = q cos φ − r sin φ):
+with the elevator frozen the phugoid is lightly damped, and power when the path turns down adds the damping the
+surface cannot (the Lanchester phugoid's ζ = k_d / (√2 V)). The throttle moves at the plant's rate limit
+(the spec's ``throttle_rate_per_s``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from core.errors import InputError, LawFailure, finite
+from core.jit import as_record, fields_of
+from core.state import AircraftState, Command, LandingTarget
+from core.units import G0_FPS2, RAD_TO_DEG
+from guidance import glide_path as gp
+from guidance.navigation import Navigator, PathGuidance, frame_inputs, measured_wind
+from guidance.paths import FlarePath
+from guidance.sosm import SOSMController, SOSMGains
+from guidance.sosm_law import FreezeRecovery, SOSMLawConfig
+
+#: the path law's SOSM gains: κ1 (ft/s)/ft^½, κ2 (ft/s²)/ft^ν2, the differentiator's order r_h = 7 (Paper II) and
+#: its bound L_h on φ's sixth derivative (ft/s⁷)
+SOSM_PATH_GAINS = SOSMGains(K1=1.0, kappa1=0.3, kappa2=0.01, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5, anti_windup=True)
+
+
+@dataclass(frozen=True)
+class SOSMPathConfig:
+    """The path law's options (module docstring). ``recovery``: the freeze transient's (the ``recovery_*`` fields
+    of :class:`~guidance.sosm_law.SOSMLawConfig`); ``path``: the planner's and navigator's options (its
+    ``h_key_ft``, turns, L1, bank limits, replanning); ``glide_margin``: the share of the zero-thrust glide kept
+    for the throttle to steepen by; ``learn_s``: the trim-learning window; the final's flare as Paper II's."""
+
+    gains: SOSMGains = SOSM_PATH_GAINS
+    rate_hz: float = 60.0
+    recovery: SOSMLawConfig = field(default_factory=lambda: SOSMLawConfig(recovery=True))
+    path: PathGuidance = field(default_factory=lambda: PathGuidance(h_key_ft=800.0, energy_band_ft=60.0))
+    glide_margin: float = 0.15
+    speed_margin: float = 0.15
+    learn_s: float = 20.0
+    settle_thrust_lbf: float = 100.0  # the settle phase's thrust about which the damper works
+    settle_kcas_std: float = 1.0  # the phugoid taken as damped when the window's airspeed spread is below this
+    settle_max_s: float = 120.0
+    phugoid_damping_fps: float = 100.0  # k_d: thrust −k_d m θ̇ (module docstring)
+    speed_ref_tau_s: float = 30.0  # the reference speed's time constant (module docstring)
+    #: the flare's law (module docstring): Paper II's height σ = ṡ + K1 s, ũ = V T / (W τ_flare)
+    flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.35, kappa2=0.03, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
+                                       anti_windup=True)
+    flare_tau_s: float = 3.0
+    flare_law: str = "height"  # "height": the flare's law below flare_height_ft; "energy": the path's law on
+    flare_height_ft: float = 100.0
+    touchdown_slope: float = 0.015
+    #: a trim outside these ends the flight as a law failure with the reason (no trimmable landing)
+    min_airspeed_kcas: float = 0.0
+    max_airspeed_kcas: float = math.inf
+
+    def __post_init__(self):
+        finite("rate_hz", self.rate_hz, lo=1.0, hi=1000.0)
+        finite("glide_margin", self.glide_margin, lo=0.0, hi=1.0)
+        finite("speed_margin", self.speed_margin, lo=0.0, hi=1.0)
+        finite("learn_s", self.learn_s, lo=1.0)
+        finite("flare_height_ft", self.flare_height_ft, lo=0.0, lo_open=True, hi=self.path.h_key_ft, hi_open=True)
+        finite("touchdown_slope", self.touchdown_slope, lo=0.0, lo_open=True, hi=0.1)
+
+
+@dataclass(frozen=True)
+class LearntTrim:
+    """The frozen elevator's trim as learnt in flight (module docstring, phase 2)."""
+
+    V_tas_fps: float
+    kcas: float
+    drag_lbf: float
+    weight_lbf: float
+    gamma0_deg: float  # the zero-thrust glide
+    idle_thrust_lbf: float  # measured with the throttle closed
+    gamma_idle_deg: float  # the idle glide: the steepest the throttle gives
+    thrust_lbf: float  # the mean thrust in the window
+    samples: int
+
+
+def learn_trim(t_s, E_ft, V_fps, T_cos_alpha_lbf, kcas, weight_lbf: float, idle_lbf: float) -> LearntTrim:
+    """:class:`LearntTrim` from samples over a window (arrays): time, energy h + V²/2g, true airspeed, the
+    thrust's component along the path, KCAS; ``idle_lbf``: the thrust measured at idle (the idle glide's
+    γ_idle has sin γ_idle = −(D − T_idle) / W)."""
+    t, E = np.asarray(t_s, float), np.asarray(E_ft, float)
+    E_dot = float(np.polyfit(t - t[0], E, 1)[0])
+    V = float(np.mean(V_fps))
+    T = float(np.mean(T_cos_alpha_lbf))
+    D = T - weight_lbf * E_dot / V
+    ratio = min(max(D / weight_lbf, 1e-4), 0.5)
+    idle = min(max((D - idle_lbf) / weight_lbf, 1e-4), 0.5)
+    return LearntTrim(V_tas_fps=V, kcas=float(np.mean(kcas)), drag_lbf=D, weight_lbf=weight_lbf,
+                      gamma0_deg=-math.degrees(math.asin(ratio)), idle_thrust_lbf=idle_lbf,
+                      gamma_idle_deg=-math.degrees(math.asin(idle)), thrust_lbf=T, samples=int(t.size))
+
+
+def final_length_ft(h_key_ft: float, slope: float, flare_height_ft: float, touchdown_slope: float) -> float:
+    """The ground length of the final whose straight line from ``h_key_ft`` has ``slope`` (ft/ft) before Paper II's
+    flare (:class:`~guidance.paths.FlarePath`) meets the ground at ``touchdown_slope``."""
+    def miss(d):
+        return -FlarePath(h0_ft=h_key_ft, x_f_ft=d, flare_height_ft=flare_height_ft,
+                          touchdown_slope=touchdown_slope).line_slope - slope
+    lo = h_key_ft / slope * 1.0001
+    hi = lo
+    while miss(hi) > 0.0:
+        hi *= 1.5
+    return brentq(miss, lo, hi, xtol=0.1) if miss(lo) > 0.0 else lo
+
+
+class SOSMPathLaw:
+    """Paper II's SOSM on the thrust along the 3-D path (module docstring; the loop protocol of
+    :mod:`core.protocols`)."""
+
+    name = "sosm"
+
+    def __init__(self, config: SOSMPathConfig | None = None):
+        self.config = config or SOSMPathConfig()
+        self.rate_hz = self.config.rate_hz
+        self._core = SOSMController(self.config.gains, 1.0 / self.rate_hz)
+        self._flare_core = SOSMController(self.config.flare_gains, 1.0 / self.rate_hz)
+        self.nav = Navigator(self.config.path, self.config.flare_height_ft)
+        self.trim: LearntTrim | None = None
+        self._internals: dict[str, float] = {}
+
+    # -- the flight's phases ------------------------------------------------------------------
+    def reset(self, state: AircraftState, target: LandingTarget) -> None:
+        self.target = target
+        self._phase = "recover"
+        self._recovery = FreezeRecovery(self.config.recovery)
+        self._recovery.reset(state)
+        window = int(self.config.learn_s * self.rate_hz) + 1
+        self._window = deque(maxlen=window)
+        self._winds = deque(maxlen=window)
+        self.trim, self._final_path, self.first_plan = None, None, {}
+        self._updates = self._saturated = self._replans_seen = self._powered_plans = 0
+        self._tv_throttle, self._last_throttle = 0.0, state.throttle_norm
+        self._idle_sum, self._idle_n = 0.0, 0
+        self._internals = {}
+
+    def update(self, t_s: float, state: AircraftState) -> Command:
+        if not state.is_finite():
+            raise LawFailure(f"non-finite aircraft state at t = {t_s:.2f} s")
+        if state.throttle_norm <= 0.001:  # the idle's thrust, where the throttle is closed
+            self._idle_sum += state.thrust_lbf * math.cos(state.alpha_rad)
+            self._idle_n += 1
+        if self._phase == "recover":
+            cmd, done = self._recovery.step(t_s, state)
+            self._internals = dict(self._recovery.internals, phase=0.0)
+            if done:
+                self._phase, self._t_settle = "settle", t_s
+            return cmd
+        if self._phase == "settle":
+            return self._settle(t_s, state)
+        return self._fly(t_s, state)
+
+    def _phugoid_damper_lbf(self, s: AircraftState) -> float:
+        """The thrust that damps the phugoid: −k_d m θ̇ (θ̇ = q cos φ − r sin φ; power when the path turns down)."""
+        theta_dot = s.q_radps * math.cos(s.phi_rad) - s.r_radps * math.sin(s.phi_rad)
+        return -self.config.phugoid_damping_fps * s.mass_slug * theta_dot
+
+    def _settle(self, t_s: float, state: AircraftState) -> Command:
+        """After the recovery: wings level, a constant thrust and the phugoid damper, until the window's airspeed
+        settles (or ``settle_max_s``); the window's samples are the trim's (:func:`learn_trim`)."""
+        c = self.config
+        self._learn_sample(state)
+        w = self._window
+        if len(w) == w.maxlen:
+            spread = float(np.std([x[4] for x in w]))
+            if spread < c.settle_kcas_std or t_s - self._t_settle >= c.settle_max_s:
+                self._settle_spread = spread
+                self._start_path(state)
+                return self._fly(t_s, state)
+        T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0)
+        self._internals = {"phase": 0.5, "thrust_cmd_lbf": T}
+        return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=0.0 if self._recovery.flaps_used else None)
+
+    def _learn_sample(self, s: AircraftState) -> None:
+        V = s.airspeed_tas_fps
+        self._window.append((s.time_s, s.wheel_height_ft + V * V / (2.0 * G0_FPS2), V,
+                             s.thrust_lbf * math.cos(s.alpha_rad), s.airspeed_kcas))
+        self._winds.append(measured_wind(s, self.target))
+
+    def _start_path(self, state: AircraftState) -> None:
+        """Phase 2 → 3: the trim learnt, the path planned (LawFailure if there is none)."""
+        c = self.config
+        w = np.array(self._window)
+        g = G0_FPS2
+        idle = self._idle_sum / self._idle_n if self._idle_n else 0.0
+        self.trim = tr = learn_trim(w[:, 0], w[:, 1], w[:, 2], w[:, 3], w[:, 4], state.mass_slug * g, idle)
+        if not c.min_airspeed_kcas <= tr.kcas <= c.max_airspeed_kcas:
+            raise LawFailure(f"no trimmable landing: the elevator frozen where it is trims at {tr.kcas:.0f} KCAS "
+                             f"(idle glide {tr.gamma_idle_deg:.1f} deg), outside the {c.min_airspeed_kcas:.0f}-"
+                             f"{c.max_airspeed_kcas:.0f} KCAS a touchdown allows")
+        wn, we = np.mean(np.array(self._winds), axis=0)
+        tan0 = math.tan(math.radians(-tr.gamma_idle_deg))
+        self._tan_s = tan0 / (1.0 + c.glide_margin)
+        n_plan = 1.0 / math.cos(math.radians(c.path.bank_plan_deg))
+        self._tan_t = n_plan * self._tan_s
+        V, tgt = tr.V_tas_fps, self.target
+        # the final over the ground: the air glide's slope in the wind along the runway (tailwind +)
+        w_along = wn * math.cos(tgt.runway_heading_rad) + we * math.sin(tgt.runway_heading_rad)
+        ground = min(max((V + w_along) / V, 0.3), 2.0)
+        h_key = c.path.h_key_ft
+        d_key = final_length_ft(h_key, self._tan_s / ground, c.flare_height_ft, c.touchdown_slope)
+        self._final_path = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=0.0, flare_height_ft=c.flare_height_ft,
+                                     touchdown_slope=c.touchdown_slope)
+        self._E_trim_ft = V * V / (2.0 * g)
+        R_bank = math.degrees(math.atan(math.tan(math.radians(c.path.bank_plan_deg)) / (1.0 + c.speed_margin) ** 2))
+        rec = gp.glide_record(V_fps=V, bank_deg=R_bank, tan_s=self._tan_s, tan_t=self._tan_t,
+                              aim_n_ft=tgt.downrange_ft, aim_e_ft=tgt.crossrange_ft,
+                              rwy_psi_rad=tgt.runway_heading_rad, d_key_ft=d_key, E_key_ft=h_key + self._E_trim_ft,
+                              k_max=c.path.loops_max, g_fps2=g)
+        x, y, psi_air = frame_inputs(state, tgt)
+        E = state.wheel_height_ft + self._E_trim_ft  # (on the trim: the window's mean speed)
+        status = gp.plan(rec, state.time_s, x, y, psi_air, E, wn, we)
+        self.nav.reset_path(state, tgt, rec, V, int(status))
+        self._path_rec = as_record(self.nav.rec["path"])  # (a view: the navigator's own path)
+        p = fields_of(self._path_rec)
+        self._power_if_short(p, E)
+        if p.status == gp.LONG:
+            raise LawFailure(f"too much energy for the runway even with {c.path.loops_max} loops "
+                             f"(the frozen trim's glide {tr.gamma0_deg:.1f} deg at {tr.kcas:.0f} KCAS)")
+        self.first_plan = dict(loops=int(p.k), dogleg_ft=float(p.d_ft), L_air_ft=float(p.L_air_ft),
+                               tan_s=float(p.tan_s), powered=float(self._powered_plans))
+        self._phase = "path"
+        self._replans_seen = int(self.nav.nav.replans)
+        self._sigma_last = None
+        self._flaring = False
+        self._V_ref = V
+        self._core.reset(0.0)
+
+    def _power_if_short(self, p, E: float) -> None:
+        """A plan short of energy flown at the glide the energy affords (module docstring, phase 3): the path's
+        costs a foot scaled to (E − E_key) / E_path and the plan made again on them (OK: no dogleg, no loop)."""
+        if p.status != gp.SHORT:
+            return
+        avail = E - p.E_key_ft
+        if avail <= 0.0:
+            raise LawFailure(f"below the final's key point's energy ({avail:.0f} ft) before the final")
+        k = 0.999 * avail / p.E_path_ft
+        p.tan_s *= k
+        p.tan_t *= k
+        gp.plan(self._path_rec, p.t_plan_s, p.n0_ft, p.e0_ft, p.psi0_rad, E, p.wn_fps, p.we_fps)
+        self._powered_plans += 1
+
+    def _fly(self, t_s: float, s: AircraftState) -> Command:
+        c = self.config
+        nav, nv = self.nav, self.nav.nav
+        nav.update(t_s, s, G0_FPS2)
+        p = fields_of(self._path_rec)
+        if int(nv.replans) != self._replans_seen:  # the navigator replanned: short of energy → powered
+            self._replans_seen = int(nv.replans)
+            if p.status == gp.SHORT:
+                self._power_if_short(p, float(nv.energy_ft))
+                nv.status = p.status
+        E = float(nv.energy_ft)
+        V, W = s.airspeed_tas_fps, s.mass_slug * G0_FPS2
+        # what the engine can give now: the measured thrust bounds the request where the throttle is at a stop
+        T_hi = s.thrust_lbf if s.throttle_norm >= 0.999 else math.inf
+        T_lo = max(s.thrust_lbf, 0.0) if s.throttle_norm <= 0.001 else 0.0
+        T_hi = max(T_hi, T_lo)
+        T_damp = self._phugoid_damper_lbf(s)
+        if nv.final:  # (beyond the aim point the flare's touchdown slope goes on below the ground: it sinks on)
+            along = float(nv.along_ft)
+            pt = self._final_path.at(along)
+            h_c = pt.h_ft - c.touchdown_slope * max(along, 0.0)
+            if not self._flaring and h_c <= c.flare_height_ft and c.flare_law == "height":
+                self._flaring = True  # the flare's law takes over from the thrust now applied
+                self._flare_core.reset(0.0)
+                self._flare_core.omega = V * s.thrust_lbf / (W * c.flare_tau_s)
+        else:
+            h_c = float(p.E_key_ft) - self._E_trim_ft + float(nv.energy_to_go_ft)
+        if self._flaring:
+            b = V / (W * c.flare_tau_s)
+            sink_c = -(pt.dh_dx if along < 0.0 else -c.touchdown_slope) * s.ground_speed_fps
+            sigma = (-s.sink_rate_fps + sink_c) + c.flare_gains.K1 * (s.wheel_height_ft - h_c)  # eq. (35)
+            core = self._flare_core
+            E_c = math.nan
+        else:
+            # the reference speed: the airspeed's slow mean (the frozen trim's speed moves a little with the power)
+            self._V_ref += (s.airspeed_tas_fps - self._V_ref) * min(1.0, 1.0 / (self.rate_hz * c.speed_ref_tau_s))
+            E_c = h_c + self._V_ref ** 2 / (2.0 * G0_FPS2)
+            sigma = E - E_c
+            if self._sigma_last is not None and abs(sigma - self._sigma_last) > 5.0:
+                self._core.shift(sigma - self._sigma_last)  # a replan or the final's start moved the reference
+            self._sigma_last = sigma
+            b = V * math.cos(s.alpha_rad) / W
+            core = self._core
+        try:
+            T = core.update_affine(sigma, b, T_lo - T_damp, T_hi - T_damp, u_applied=b * s.thrust_lbf)
+        except FloatingPointError as err:
+            raise LawFailure(str(err)) from None
+        T += T_damp
+        self._updates += 1
+        self._saturated += int(T <= T_lo or T >= T_hi)
+        self._tv_throttle += abs(s.throttle_norm - self._last_throttle)
+        self._last_throttle = s.throttle_norm
+        bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
+        core = core.last
+        self._internals = {"phase": 1.0 + float(nv.final) + float(self._flaring), "sigma": sigma, "omega": core["omega"],
+                           "phi_hat": core["phi_hat"], "u_tilde": core["u_tilde"], "thrust_cmd_lbf": T,
+                           "energy_cmd_ft": E_c, "altitude_cmd_ft": h_c, "bank_cmd_deg": bank,
+                           "along_ft": float(nv.along_ft), "cross_ft": float(nv.cross_ft),
+                           "wind_n_fps": float(nv.wn_fps), "wind_e_fps": float(nv.we_fps)}
+        return Command(thrust_lbf=T, bank_deg=bank, flaps_deg=0.0 if self._recovery.flaps_used else None)
+
+    def internals(self) -> dict[str, float]:
+        return dict(self._internals)
+
+    def stats(self) -> dict[str, float]:
+        out = {"updates": float(self._updates), "saturated_fraction": self._saturated / max(self._updates, 1)}
+        if self.trim is not None:
+            tr = self.trim
+            out.update(trim_kcas=tr.kcas, trim_gamma0_deg=tr.gamma0_deg, trim_drag_lbf=tr.drag_lbf,
+                       trim_idle_thrust_lbf=tr.idle_thrust_lbf, trim_gamma_idle_deg=tr.gamma_idle_deg,
+                       plan_powered=float(self._powered_plans), **{f"first_plan_{k}": v for k, v in self.first_plan.items()})
+            nv = self.nav.nav
+            out.update(plan_replans=float(nv.replans), wind_estimate_n_fps=float(nv.wn_fps),
+                       wind_estimate_e_fps=float(nv.we_fps))
+        return out

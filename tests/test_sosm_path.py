@@ -1,0 +1,148 @@
+"""Paper II's SOSM + HOSM on the throttle flying the 3-D path, the elevator frozen (issue 20, items 1, 2, 4).
+
+References from elsewhere than the law: the drag and glide of a synthetic energy history (closed form), the flare
+path's own slope, a first-order plant whose disturbance is known, the c182 spec's idle glides (measured
+separately on JSBSim, issue 4), the spec's throttle rate; the landings on real JSBSim.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from aircraft.registry import spec as aircraft_spec
+from guidance.paths import FlarePath
+from guidance.sosm import SOSMController
+from guidance.sosm_path import SOSM_PATH_GAINS, final_length_ft, learn_trim
+from landing.run import run_scenario
+from landing.scenario import Scenario
+
+
+def test_learn_trim_recovers_a_known_drag_and_glide():
+    # a glide at V = 150 ft/s losing energy at 12 ft/s with 40 lbf of thrust, W = 2,500 lbf:
+    # D = T − W Ė / V = 40 + 2500·12/150 = 240 lbf; sin γ0 = −D/W; with 20 lbf at idle sin γ_idle = −220/W
+    t = np.linspace(0.0, 20.0, 401)
+    rng = np.random.default_rng(3)
+    E = 5000.0 - 12.0 * t + rng.normal(0.0, 0.5, t.size)  # a phugoid's exchange leaves E alone; noise in it
+    V = 150.0 + 3.0 * np.sin(0.3 * t)
+    tr = learn_trim(t, E, V, np.full(t.size, 40.0), np.full(t.size, 85.0), 2500.0, idle_lbf=20.0)
+    assert tr.drag_lbf == pytest.approx(240.0, rel=0.01)
+    assert tr.gamma0_deg == pytest.approx(-math.degrees(math.asin(240.0 / 2500.0)), abs=0.03)
+    assert tr.gamma_idle_deg == pytest.approx(-math.degrees(math.asin(220.0 / 2500.0)), abs=0.03)
+    assert tr.kcas == 85.0 and tr.samples == t.size
+
+
+@pytest.mark.parametrize("slope", [0.05, 0.075, 0.1])
+def test_final_length_gives_the_asked_slope(slope):
+    d = final_length_ft(800.0, slope, 100.0, 0.015)
+    line = FlarePath(h0_ft=800.0, x_f_ft=d, flare_height_ft=100.0, touchdown_slope=0.015).line_slope
+    assert -line == pytest.approx(slope, rel=1e-3)
+    assert d > 800.0 / slope  # the flare stretches the final beyond the straight line's
+
+
+def test_affine_sosm_settles_a_first_order_plant_and_estimates_its_disturbance():
+    # σ̇ = φ + b v with φ = −3 ft/s (an unknown constant: a glide's energy loss), b = 0.06 ft/s per lbf, v in
+    # [0, 400]: the super-twisting law with the HOSM brings σ from 50 ft to 0 and z_1 to φ, v to −φ/b = 50 lbf
+    dt, phi, b = 1.0 / 60.0, -3.0, 0.06
+    core = SOSMController(SOSM_PATH_GAINS, dt)
+    core.reset(50.0)
+    sigma = 50.0
+    for _ in range(int(240 / dt)):
+        v = core.update_affine(sigma, b, 0.0, 400.0)
+        sigma += dt * (phi + b * v)
+    assert abs(sigma) < 0.5
+    assert core.last["phi_hat"] == pytest.approx(phi, abs=0.1)
+    assert v == pytest.approx(-phi / b, rel=0.05)
+
+
+def test_affine_sosm_refuses_a_gain_that_is_not_positive():
+    core = SOSMController(SOSM_PATH_GAINS, 0.01)
+    core.reset(0.0)
+    with pytest.raises(FloatingPointError):
+        core.update_affine(1.0, 0.0, 0.0, 1.0)
+
+
+def test_plant_slews_the_throttle_at_the_spec_rate():
+    from aircraft.jsbsim.build import Start
+    from aircraft.jsbsim.plant import JSBSimPlant
+    from core.state import Command
+
+    spec = aircraft_spec("c182")
+    plant = JSBSimPlant(spec, Start(altitude_agl_ft=4000.0, airspeed_fps=200.0))
+    throttle = []
+    for k in range(240):  # 2 s at the plant's 120 Hz, a law at 20 Hz asking for idle, then full
+        if k % 6 == 0:
+            plant.command(Command(throttle_norm=0.0 if k < 120 else 1.0))
+        plant.advance(1)
+        throttle.append(plant.state().throttle_norm)
+    rate = np.abs(np.diff(throttle)).max() / plant.dt_s
+    assert rate <= spec.controls.throttle_rate_per_s * 6 + 1e-9  # (written at the law's rate: a step per write)
+    total = np.abs(np.diff(throttle)).sum()
+    assert total <= spec.controls.throttle_rate_per_s * 2.0 + 1e-6  # never faster than the rate over the 2 s
+    assert min(throttle) < max(throttle)
+
+
+def test_sosm_path_is_refused_without_a_frozen_elevator_or_off_jsbsim():
+    r = run_scenario(Scenario(aircraft="c182", impairments=("flaps-stuck:0",), controller="sosm", guidance="path",
+                              altitude_ft=4500.0, downrange_ft=50_000.0))
+    assert r.outcome == "unreachable" and "frozen" in r.touchdown.reason
+    r = run_scenario(Scenario(aircraft="design", impairments=("elevator-stuck:2",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, downrange_ft=50_000.0))
+    assert r.outcome == "unreachable" and "JSBSim" in r.touchdown.reason
+
+
+def _case(aircraft, stuck, altitude_ft, downrange_ft, **kw):
+    return run_scenario(Scenario(aircraft=aircraft, impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
+                                 guidance="path", altitude_ft=altitude_ft, downrange_ft=downrange_ft,
+                                 airspeed_fps=220.1, **kw))
+
+
+def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
+    """Paper II case 1 (δe +2°, 50 kft from 4,500 ft), refused straight ahead (the idle glide reaches 59 kft):
+    the path burns the height, thrust holds it, the flare is thrust's; the trim learnt in flight agrees with the
+    spec's idle glide at +2° (measured separately: −5.20° at 88.9 KCAS)."""
+    r = _case("c182", "+2", 4500.0, 50_000.0)
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.cross_error_ft) <= 25.0
+    assert abs(td.along_error_ft) <= 1_000.0  # (the issue asks 300: not met, see docs/notes/issue-20.md)
+    st = r.law_stats
+    gamma, kcas = aircraft_spec("c182").idle_glide(2.0)
+    assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.3)
+    assert st["trim_kcas"] == pytest.approx(kcas, abs=4.0)
+    assert st["first_plan_dogleg_ft"] > 0.0 or st["first_plan_loops"] > 0  # the path is longer than the glide
+    # the throttle in steady flight (the glide wings level for the last 20 s): total variation below 0.5 of full
+    # travel a minute (issue 20; measured 0.30, and 0.56 over all the wings-level glide with the roll-outs' transients)
+    H = r.history
+    t, thr, rolled = H["time_s"], H["throttle_norm"], np.degrees(np.abs(H["phi_rad"])) >= 2.0
+    dt = float(np.median(np.diff(t)))
+    n = int(20.0 / dt)
+    count = np.concatenate([[0], np.cumsum(rolled)])
+    steady = np.zeros(t.size, bool)
+    steady[n:] = count[n + 1:] - count[1:-n] == 0
+    steady &= H["law_phase"] == 1.0
+    minutes = steady.sum() * dt / 60.0
+    tv = np.abs(np.diff(thr))[steady[1:] & steady[:-1]].sum()
+    assert minutes > 1.0 and tv / minutes < 0.5
+
+
+CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100_000.0) for a in
+                                                                      (4000.0, 4500.0, 5000.0)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", CASES)
+def test_paper2_cases_land_mains_first_and_soft(stuck, altitude_ft, downrange_ft):
+    """The six cases of Paper II on JSBSim c182: landed mains first at ≤ 3 ft/s within 25 ft of the centreline
+    (measured: all six, 1.5–2.9 ft/s)."""
+    td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.cross_error_ft) <= 25.0
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 20's |along| ≤ 300 ft: measured +178…+894 ft long (the flare floats)")
+@pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", [c for c in CASES if c != ("+2", 4000.0, 50_000.0)])
+def test_paper2_cases_touch_down_within_300_ft(stuck, altitude_ft, downrange_ft):
+    td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
+    assert abs(td.along_error_ft) <= 300.0
