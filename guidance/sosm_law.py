@@ -61,15 +61,19 @@ class FreezeRecovery:
     """The freeze transient's recovery (ours, not the paper's): a pitch damper on the throttle (power when the
     nose drops), and flaps out if the freeze is nose-up enough to zoom past 30° (measured on JSBSim c182: −2°
     from 220.1 ft/s reaches 54° pitch at idle, 22° with flaps 30), then flaps 10, 0. Done once the schedule has
-    run and the pitch rate is below 1 deg/s. ``config``: the ``recovery_*`` fields of :class:`SOSMLawConfig`."""
+    run and the pitch rate is below 1 deg/s. ``config``: the ``recovery_*`` fields of :class:`SOSMLawConfig`.
+    ``unload_bank_deg``: if given, a zoom is also unloaded by bank: that bank while the pitch is above
+    ``unload_pitch_deg[0]`` until it is below ``unload_pitch_deg[1]`` (else wings as the plant holds them)."""
 
-    def __init__(self, config):
+    def __init__(self, config, unload_bank_deg: float | None = None, unload_pitch_deg: tuple = (12.0, 4.0)):
         self.config = config
+        self.unload_bank_deg, self.unload_pitch_deg = unload_bank_deg, unload_pitch_deg
         self.internals: dict[str, float] = {}
 
     def reset(self, state: AircraftState) -> None:
         self.t0_s = state.time_s
         self.flaps_used = state.elevator_deg <= 0.0
+        self.unloading = False
 
     def step(self, t_s: float, state: AircraftState) -> tuple[Command, bool]:
         """The command at ``t_s`` and whether the recovery is done."""
@@ -87,7 +91,15 @@ class FreezeRecovery:
             flaps = 0.0
             done = dt >= c.recovery_hold_s
         self.internals = {"phase_recover": 1.0, "throttle_cmd_norm": thr, "flaps_cmd_deg": flaps}
-        return Command(throttle_norm=thr, flaps_deg=flaps), done and abs(q) < 1.0
+        if self.unload_bank_deg is None:
+            return Command(throttle_norm=thr, flaps_deg=flaps), done and abs(q) < 1.0
+        # the zoom unloaded by bank (upset recovery's nose-high technique: the lift tilted, the nose falls through)
+        on, off = self.unload_pitch_deg
+        self.unloading = th > on or (self.unloading and th > off)
+        bank = self.unload_bank_deg if self.unloading else 0.0
+        self.internals["bank_cmd_deg"] = bank
+        return (Command(throttle_norm=thr, flaps_deg=flaps, bank_deg=bank),
+                done and abs(q) < 1.0 and not self.unloading)
 
 
 class SOSMLaw:

@@ -103,6 +103,12 @@ class SOSMPathConfig:
     flare_law: str = "height"  # "height": the flare's law below flare_height_ft; "energy": the path's law on
     flare_height_ft: float = 100.0
     touchdown_slope: float = 0.015
+    #: False with the engine out too: the lateral path (and the recovery's flaps) alone manage the glide; the path
+    #: planned at the idle glide itself, nothing flares (the touchdown is the glide's, judged as it is)
+    thrust: bool = True
+    float_ft: float = 0.0  # the flare's touchdown aimed this far short of the aim point (the aircraft's measured float)
+    #: the recovery unloads a zoom by this bank (:class:`~guidance.sosm_law.FreezeRecovery`; None: it does not)
+    unload_bank_deg: float | None = 35.0
     #: a trim outside these ends the flight as a law failure with the reason (no trimmable landing)
     min_airspeed_kcas: float = 0.0
     max_airspeed_kcas: float = math.inf
@@ -114,6 +120,7 @@ class SOSMPathConfig:
         finite("learn_s", self.learn_s, lo=1.0)
         finite("flare_height_ft", self.flare_height_ft, lo=0.0, lo_open=True, hi=self.path.h_key_ft, hi_open=True)
         finite("touchdown_slope", self.touchdown_slope, lo=0.0, lo_open=True, hi=0.1)
+        finite("float_ft", self.float_ft, lo=-2000.0, hi=2000.0)
 
 
 @dataclass(frozen=True)
@@ -160,6 +167,65 @@ def final_length_ft(h_key_ft: float, slope: float, flare_height_ft: float, touch
     return brentq(miss, lo, hi, xtol=0.1) if miss(lo) > 0.0 else lo
 
 
+@dataclass(frozen=True)
+class FrozenPlan:
+    """The 3-D plan with the elevator frozen (:func:`plan_frozen`)."""
+
+    path: np.ndarray  # the GLIDE record
+    status: int
+    powered: bool  # short of energy at the idle glide less the margin: flown at the glide the energy affords
+    tan_idle: float  # the idle glide's energy a foot
+    final_path: FlarePath  # the final over the ground, along the centreline from the aim point
+    E_trim_ft: float  # V_trim² / 2g
+
+
+def plan_frozen(c: SOSMPathConfig, V_fps: float, gamma_idle_deg: float, state, target, E_ft: float,
+                wind_ne_fps: tuple[float, float]) -> FrozenPlan:
+    """The path law's plan (module docstring, phases 3–4) from ``state``'s pose with the energy ``E_ft`` (wheels
+    above the field + V²/2g) for the frozen trim ``V_fps`` (true airspeed) and ``gamma_idle_deg``, in the wind
+    ``wind_ne_fps`` (track frame); the law's after learning, and the footprint's before flight."""
+    g = G0_FPS2
+    tan_idle = math.tan(math.radians(-gamma_idle_deg))
+    tan_s = tan_idle / (1.0 + c.glide_margin) if c.thrust else tan_idle
+    tan_t = tan_s / math.cos(math.radians(c.path.bank_plan_deg))
+    wn, we = wind_ne_fps
+    # the final over the ground: the air glide's slope in the wind along the runway (tailwind +)
+    w_along = wn * math.cos(target.runway_heading_rad) + we * math.sin(target.runway_heading_rad)
+    ground = min(max((V_fps + w_along) / V_fps, 0.3), 2.0)
+    h_key = c.path.h_key_ft
+    d_key = final_length_ft(h_key, tan_s / ground, c.flare_height_ft, c.touchdown_slope)
+    # (the flare's touchdown aimed float_ft short of the aim point: the float measured beyond it)
+    d_key += c.float_ft
+    final = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=-c.float_ft, flare_height_ft=c.flare_height_ft,
+                      touchdown_slope=c.touchdown_slope)
+    E_trim = V_fps * V_fps / (2.0 * g)
+    R_bank = math.degrees(math.atan(math.tan(math.radians(c.path.bank_plan_deg)) / (1.0 + c.speed_margin) ** 2))
+    rec = gp.glide_record(V_fps=V_fps, bank_deg=R_bank, tan_s=tan_s, tan_t=tan_t, aim_n_ft=target.downrange_ft,
+                          aim_e_ft=target.crossrange_ft, rwy_psi_rad=target.runway_heading_rad, d_key_ft=d_key,
+                          E_key_ft=h_key + E_trim, k_max=c.path.loops_max, g_fps2=g)
+    x, y, psi_air = frame_inputs(state, target)
+    gp.plan(rec, state.time_s, x, y, psi_air, E_ft, wn, we)
+    powered = power_if_short(rec, E_ft) if c.thrust else False
+    return FrozenPlan(rec, int(fields_of(rec).status), powered, tan_idle, final, E_trim)
+
+
+def power_if_short(rec: np.ndarray, E_ft: float) -> bool:
+    """A plan (GLIDE record ``rec``) short of energy made again at the glide the energy affords (module docstring,
+    phase 3): its costs a foot scaled to (E − E_key) / E_path; OK then, with no dogleg and no loop. Whether it
+    was short. LawFailure if there is no energy above the key point's."""
+    p = fields_of(rec)
+    if p.status != gp.SHORT:
+        return False
+    avail = E_ft - p.E_key_ft
+    if avail <= 0.0:
+        raise LawFailure(f"below the final's key point's energy ({avail:.0f} ft) before the final")
+    k = 0.999 * avail / p.E_path_ft
+    p.tan_s *= k
+    p.tan_t *= k
+    gp.plan(rec, p.t_plan_s, p.n0_ft, p.e0_ft, p.psi0_rad, E_ft, p.wn_fps, p.we_fps)
+    return True
+
+
 class SOSMPathLaw:
     """Paper II's SOSM on the thrust along the 3-D path (module docstring; the loop protocol of
     :mod:`core.protocols`)."""
@@ -179,7 +245,7 @@ class SOSMPathLaw:
     def reset(self, state: AircraftState, target: LandingTarget) -> None:
         self.target = target
         self._phase = "recover"
-        self._recovery = FreezeRecovery(self.config.recovery)
+        self._recovery = FreezeRecovery(self.config.recovery, unload_bank_deg=self.config.unload_bank_deg)
         self._recovery.reset(state)
         window = int(self.config.learn_s * self.rate_hz) + 1
         self._window = deque(maxlen=window)
@@ -198,6 +264,8 @@ class SOSMPathLaw:
             self._idle_n += 1
         if self._phase == "recover":
             cmd, done = self._recovery.step(t_s, state)
+            if not self.config.thrust:  # (no throttle to command: the flaps and the bank alone)
+                cmd = Command(flaps_deg=cmd.flaps_deg, bank_deg=cmd.bank_deg)
             self._internals = dict(self._recovery.internals, phase=0.0)
             if done:
                 self._phase, self._t_settle = "settle", t_s
@@ -223,8 +291,8 @@ class SOSMPathLaw:
                 self._settle_spread = spread
                 self._start_path(state)
                 return self._fly(t_s, state)
-        T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0)
-        self._internals = {"phase": 0.5, "thrust_cmd_lbf": T}
+        T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0) if c.thrust else None
+        self._internals = {"phase": 0.5, "thrust_cmd_lbf": math.nan if T is None else T}
         return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=0.0 if self._recovery.flaps_used else None)
 
     def _learn_sample(self, s: AircraftState) -> None:
@@ -237,64 +305,32 @@ class SOSMPathLaw:
         """Phase 2 → 3: the trim learnt, the path planned (LawFailure if there is none)."""
         c = self.config
         w = np.array(self._window)
-        g = G0_FPS2
         idle = self._idle_sum / self._idle_n if self._idle_n else 0.0
-        self.trim = tr = learn_trim(w[:, 0], w[:, 1], w[:, 2], w[:, 3], w[:, 4], state.mass_slug * g, idle)
+        self.trim = tr = learn_trim(w[:, 0], w[:, 1], w[:, 2], w[:, 3], w[:, 4], state.mass_slug * G0_FPS2, idle)
         if not c.min_airspeed_kcas <= tr.kcas <= c.max_airspeed_kcas:
             raise LawFailure(f"no trimmable landing: the elevator frozen where it is trims at {tr.kcas:.0f} KCAS "
                              f"(idle glide {tr.gamma_idle_deg:.1f} deg), outside the {c.min_airspeed_kcas:.0f}-"
                              f"{c.max_airspeed_kcas:.0f} KCAS a touchdown allows")
         wn, we = np.mean(np.array(self._winds), axis=0)
-        tan0 = math.tan(math.radians(-tr.gamma_idle_deg))
-        self._tan_s = tan0 / (1.0 + c.glide_margin)
-        n_plan = 1.0 / math.cos(math.radians(c.path.bank_plan_deg))
-        self._tan_t = n_plan * self._tan_s
-        V, tgt = tr.V_tas_fps, self.target
-        # the final over the ground: the air glide's slope in the wind along the runway (tailwind +)
-        w_along = wn * math.cos(tgt.runway_heading_rad) + we * math.sin(tgt.runway_heading_rad)
-        ground = min(max((V + w_along) / V, 0.3), 2.0)
-        h_key = c.path.h_key_ft
-        d_key = final_length_ft(h_key, self._tan_s / ground, c.flare_height_ft, c.touchdown_slope)
-        self._final_path = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=0.0, flare_height_ft=c.flare_height_ft,
-                                     touchdown_slope=c.touchdown_slope)
-        self._E_trim_ft = V * V / (2.0 * g)
-        R_bank = math.degrees(math.atan(math.tan(math.radians(c.path.bank_plan_deg)) / (1.0 + c.speed_margin) ** 2))
-        rec = gp.glide_record(V_fps=V, bank_deg=R_bank, tan_s=self._tan_s, tan_t=self._tan_t,
-                              aim_n_ft=tgt.downrange_ft, aim_e_ft=tgt.crossrange_ft,
-                              rwy_psi_rad=tgt.runway_heading_rad, d_key_ft=d_key, E_key_ft=h_key + self._E_trim_ft,
-                              k_max=c.path.loops_max, g_fps2=g)
-        x, y, psi_air = frame_inputs(state, tgt)
-        E = state.wheel_height_ft + self._E_trim_ft  # (on the trim: the window's mean speed)
-        status = gp.plan(rec, state.time_s, x, y, psi_air, E, wn, we)
-        self.nav.reset_path(state, tgt, rec, V, int(status))
+        V = tr.V_tas_fps
+        E = state.wheel_height_ft + V * V / (2.0 * G0_FPS2)  # (on the trim: the window's mean speed)
+        plan = plan_frozen(c, V, tr.gamma_idle_deg, state, self.target, E, (wn, we))
+        self._final_path, self._E_trim_ft = plan.final_path, plan.E_trim_ft
+        self.nav.reset_path(state, self.target, plan.path, V, plan.status)
         self._path_rec = as_record(self.nav.rec["path"])  # (a view: the navigator's own path)
         p = fields_of(self._path_rec)
-        self._power_if_short(p, E)
+        self._powered_plans += int(plan.powered)
         if p.status == gp.LONG:
             raise LawFailure(f"too much energy for the runway even with {c.path.loops_max} loops "
-                             f"(the frozen trim's glide {tr.gamma0_deg:.1f} deg at {tr.kcas:.0f} KCAS)")
+                             f"(the frozen trim's idle glide {tr.gamma_idle_deg:.1f} deg at {tr.kcas:.0f} KCAS)")
         self.first_plan = dict(loops=int(p.k), dogleg_ft=float(p.d_ft), L_air_ft=float(p.L_air_ft),
-                               tan_s=float(p.tan_s), powered=float(self._powered_plans))
+                               tan_s=float(p.tan_s), powered=float(plan.powered))
         self._phase = "path"
         self._replans_seen = int(self.nav.nav.replans)
         self._sigma_last = None
         self._flaring = False
         self._V_ref = V
         self._core.reset(0.0)
-
-    def _power_if_short(self, p, E: float) -> None:
-        """A plan short of energy flown at the glide the energy affords (module docstring, phase 3): the path's
-        costs a foot scaled to (E − E_key) / E_path and the plan made again on them (OK: no dogleg, no loop)."""
-        if p.status != gp.SHORT:
-            return
-        avail = E - p.E_key_ft
-        if avail <= 0.0:
-            raise LawFailure(f"below the final's key point's energy ({avail:.0f} ft) before the final")
-        k = 0.999 * avail / p.E_path_ft
-        p.tan_s *= k
-        p.tan_t *= k
-        gp.plan(self._path_rec, p.t_plan_s, p.n0_ft, p.e0_ft, p.psi0_rad, E, p.wn_fps, p.we_fps)
-        self._powered_plans += 1
 
     def _fly(self, t_s: float, s: AircraftState) -> Command:
         c = self.config
@@ -303,9 +339,14 @@ class SOSMPathLaw:
         p = fields_of(self._path_rec)
         if int(nv.replans) != self._replans_seen:  # the navigator replanned: short of energy → powered
             self._replans_seen = int(nv.replans)
-            if p.status == gp.SHORT:
-                self._power_if_short(p, float(nv.energy_ft))
+            if p.status == gp.SHORT and c.thrust:
+                self._powered_plans += int(power_if_short(self._path_rec, float(nv.energy_ft)))
                 nv.status = p.status
+        if not c.thrust:  # the lateral path alone (SOSMPathConfig.thrust)
+            bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
+            self._internals = {"phase": 1.0 + float(nv.final), "bank_cmd_deg": bank, "along_ft": float(nv.along_ft),
+                               "cross_ft": float(nv.cross_ft), "energy_to_go_ft": float(nv.energy_to_go_ft)}
+            return Command(bank_deg=bank, flaps_deg=0.0 if self._recovery.flaps_used else None)
         E = float(nv.energy_ft)
         V, W = s.airspeed_tas_fps, s.mass_slug * G0_FPS2
         # what the engine can give now: the measured thrust bounds the request where the throttle is at a stop
@@ -316,7 +357,8 @@ class SOSMPathLaw:
         if nv.final:  # (beyond the aim point the flare's touchdown slope goes on below the ground: it sinks on)
             along = float(nv.along_ft)
             pt = self._final_path.at(along)
-            h_c = pt.h_ft - c.touchdown_slope * max(along, 0.0)
+            x_f = self._final_path.x_f_ft
+            h_c = pt.h_ft - c.touchdown_slope * max(along - x_f, 0.0)
             if not self._flaring and h_c <= c.flare_height_ft and c.flare_law == "height":
                 self._flaring = True  # the flare's law takes over from the thrust now applied
                 self._flare_core.reset(0.0)
@@ -325,7 +367,7 @@ class SOSMPathLaw:
             h_c = float(p.E_key_ft) - self._E_trim_ft + float(nv.energy_to_go_ft)
         if self._flaring:
             b = V / (W * c.flare_tau_s)
-            sink_c = -(pt.dh_dx if along < 0.0 else -c.touchdown_slope) * s.ground_speed_fps
+            sink_c = -(pt.dh_dx if along < x_f else -c.touchdown_slope) * s.ground_speed_fps
             sigma = (-s.sink_rate_fps + sink_c) + c.flare_gains.K1 * (s.wheel_height_ft - h_c)  # eq. (35)
             core = self._flare_core
             E_c = math.nan

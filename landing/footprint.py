@@ -61,29 +61,20 @@ def footprint(base: Scenario, bearings_deg=tuple(range(0, 360, 15)), runways=("a
     aircraft (its site fields are replaced); ``d_max_ft``: the farthest distance tried (default 20 ft of path
     per foot of height: beyond any light aircraft's glide)."""
     from landing.run import build_plant
-    from guidance.navigation import PathPlan, farthest_planned, measured_wind
-    from guidance.sdre_path import SDREPathLaw
-    from landing.laws import sdre_config
+    from guidance.navigation import farthest_planned, measured_wind
 
     for r in runways:
         if r not in RUNWAYS:
             raise InputError("runway", r, f"one of {', '.join(RUNWAYS)}")
     if not (math.isfinite(step_ft) and step_ft >= 100.0):
         raise InputError("step_ft", step_ft, "a distance step >= 100 ft")
-    base = dataclasses.replace(base, controller="sdre", guidance="path")
+    frozen = base.holds("elevator") and not base.holds("throttle")
+    base = dataclasses.replace(base, controller="sosm" if frozen else "sdre", guidance="path")
     d_max = 20.0 * base.altitude_ft if d_max_ft is None else float(d_max_ft)
     plant = build_plant(base)
     try:
         state = plant.state()
-        law = SDREPathLaw(sdre_config(base.aircraft, guidance="path", adaptation=bool(base.adaptation)))
-
-        def plan(b, rw, d):
-            p = law.plan_for(state, _site(base, b, rw, d).target(), explain=False)
-            if isinstance(p, PathPlan):
-                flaps = p.approach.config.flaps_deg
-                return True, f"flaps {flaps:g}, {p.candidates[flaps][1]} loops"
-            return False, p.split(": ", 1)[-1] if isinstance(p, str) else "no plan"
-
+        plan = _frozen_planner(base, state) if frozen else _engine_out_planner(base, state)
         sites, reach = [], {}
         for b in bearings_deg:
             for rw in runways:
@@ -93,10 +84,14 @@ def footprint(base: Scenario, bearings_deg=tuple(range(0, 360, 15)), runways=("a
                     misses = 0 if rows[-1][1] else misses + 1
                     if misses >= 2 and any(good for _, good, _ in rows):
                         break
-                ok = [d for d, good, _ in rows if good]
+                # (with the elevator frozen every site beyond the idle glide is reached with power: the reach is
+                # the idle glide's, the farthest site flown without power)
+                unpowered = (lambda d: plan(b, rw, d)[0] and not plan(b, rw, d)[1].startswith(POWERED)) if frozen \
+                    else (lambda d: plan(b, rw, d)[0])
+                ok = [d for d, good, note in rows if good and not (frozen and note.startswith(POWERED))]
                 edge = 0.0
                 if ok:
-                    edge = farthest_planned(lambda d: plan(b, rw, d)[0], max(ok), max(ok) + step_ft, tol_ft)
+                    edge = farthest_planned(unpowered, max(ok), max(ok) + step_ft, tol_ft)
                 reach[(float(b), rw)] = edge
                 sites += [FootprintSite(float(b), rw, d, good, note) for d, good, note in rows]
         wind = measured_wind(state, base.target())
@@ -105,6 +100,80 @@ def footprint(base: Scenario, bearings_deg=tuple(range(0, 360, 15)), runways=("a
     finally:
         plant.close()
     return Footprint(base, wind_ne, tuple(sites), reach)
+
+
+#: the note of a site the frozen elevator reaches only with power
+POWERED = "powered"
+
+
+def _engine_out_planner(base: Scenario, state):
+    """plan(bearing, runway, distance) -> (planned, note): the engine-out SDRE's planner."""
+    from guidance.navigation import PathPlan
+    from guidance.sdre_path import SDREPathLaw
+    from landing.laws import sdre_config
+
+    law = SDREPathLaw(sdre_config(base.aircraft, guidance="path", adaptation=bool(base.adaptation)))
+
+    def plan(b, rw, d):
+        p = law.plan_for(state, _site(base, b, rw, d).target(), explain=False)
+        if isinstance(p, PathPlan):
+            flaps = p.approach.config.flaps_deg
+            return True, f"flaps {flaps:g}, {p.candidates[flaps][1]} loops"
+        return False, p.split(": ", 1)[-1] if isinstance(p, str) else "no plan"
+
+    return plan
+
+
+def frozen_idle_glide(base: Scenario) -> tuple[float, float]:
+    """(γ deg, KCAS) of the spec's measured idle glide at ``base``'s frozen elevator angle; InputError for a hold
+    (its angle is known only in flight) or an aircraft with none measured."""
+    from aircraft.impairments import ElevatorStuck
+
+    stuck = next(i for i in base.impairments if isinstance(i, ElevatorStuck))
+    if stuck.hold:
+        raise InputError("--impairment", stuck.label, "elevator-stuck:DEG (a hold's angle is known only in flight)")
+    glide = base.spec.idle_glide(stuck.angle_deg)
+    if glide is None:
+        raise InputError("--impairment", stuck.label, f"an aircraft with a measured idle glide at a frozen elevator "
+                                                      f"(none for the {base.spec.name})")
+    return glide
+
+
+def _frozen_planner(base: Scenario, state):
+    """plan(bearing, runway, distance) -> (planned, note) with the elevator frozen at a stated angle, the engine
+    running: the SOSM path law's planner (:func:`guidance.sosm_path.plan_frozen`) for the spec's measured idle
+    glide at that angle, from the start's pose with the start's energy (the freeze zooms the excess speed into
+    height; the transient's own drift and losses are not modelled). A site within the idle glide is flown with
+    loops and a dogleg; beyond it, with power (fuel is not limiting: full power climbs at every angle measured);
+    nearer than the most loops allow, refused."""
+    from core.errors import LawFailure
+    from core.jit import fields_of
+    from core.units import G0_FPS2, KT_TO_FPS, RHO0_SLUG_FT3
+    from guidance import glide_path as gp
+    from guidance.navigation import measured_wind
+    from guidance.sosm_path import plan_frozen
+    from landing.laws import make_law
+
+    gamma, kcas = frozen_idle_glide(base)
+    V = kcas * KT_TO_FPS / math.sqrt(state.density_slug_ft3 / RHO0_SLUG_FT3)
+    E0 = state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * G0_FPS2)
+    config = make_law(base, None).config  # (the path law's own, as landing fly builds it)
+
+    def plan(b, rw, d):
+        target = _site(base, b, rw, d).target()
+        try:
+            p = plan_frozen(config, V, gamma, state, target, E0, measured_wind(state, target))
+        except LawFailure as err:
+            return False, str(err)
+        f = fields_of(p.path)
+        if p.status == gp.LONG:
+            return False, f"too near: more energy than {config.path.loops_max} loops burn"
+        if p.powered:
+            glide_deg = -math.degrees(math.atan(float(f.tan_s)))
+            return True, f"{POWERED}: glide {glide_deg:.1f} deg (idle {gamma:.1f})"
+        return True, f"idle glide, {int(f.k)} loops"
+
+    return plan
 
 
 def write_footprint(fp: Footprint, out) -> list[Path]:
@@ -136,6 +205,7 @@ def footprint_figure(fp: Footprint):
     import matplotlib.pyplot as plt
 
     s = fp.scenario
+    frozen = s.holds("elevator")
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     h0 = s.heading_deg
     colours = {"along": "tab:blue", "across": "tab:orange"}
@@ -148,13 +218,19 @@ def footprint_figure(fp: Footprint):
         edge = sorted((b, d) for (b, r), d in fp.reach_ft.items() if r == rw)
         pts = [east_north(b, d) for b, d in edge] + [east_north(*edge[0])]
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", color=colours.get(rw, "k"),
-                label=f"reach, runway {rw} the bearing")
-        ok = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.runway == rw and x.reachable]
+                label=f"{'idle glide' if frozen else 'reach'}, runway {rw} the bearing")
+        ok = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.runway == rw and x.reachable
+              and not x.note.startswith(POWERED)]
         ax.plot([p[0] for p in ok], [p[1] for p in ok], ".", ms=3, color=colours.get(rw, "k"), alpha=0.5)
+    powered = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.note.startswith(POWERED)]
+    if powered:
+        ax.plot([p[0] for p in powered], [p[1] for p in powered], ".", ms=2, color="tab:red", alpha=0.35,
+                label="reached with power")
     no = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if not x.reachable]
     ax.plot([p[0] for p in no], [p[1] for p in no], "x", ms=3, color="0.6", label="sites refused")
     ax.plot(0.0, 0.0, "k^", ms=9, label=f"start, heading {h0:g}°, {s.altitude_ft:.0f} ft")
-    span = max([d for d in fp.reach_ft.values()] + [1000.0]) / 1000.0
+    span = max([d for d in fp.reach_ft.values()] + [x.distance_ft for x in fp.sites if x.reachable]
+               + [1000.0]) / 1000.0
     hx, hy = east_north(0.0, 0.15 * span * 1000.0)
     ax.annotate("", (hx, hy), (0.0, 0.0), arrowprops={"arrowstyle": "->", "color": "k"})
     wn, we = fp.wind_ne_fps
@@ -168,7 +244,9 @@ def footprint_figure(fp: Footprint):
     ax.set_aspect("equal")
     ax.set_xlabel("east of the start (kft)")
     ax.set_ylabel("north of the start (kft)")
-    ax.set_title(f"{s.aircraft} engine out: glide footprint of the 3-D planner"
+    what = (", ".join(i.label for i in s.impairments) + ": idle glide and power") if frozen else \
+        "engine out: glide footprint"
+    ax.set_title(f"{s.aircraft} {what} of the 3-D planner"
                  + (f", wind {s.wind_speed_kt:g} kt from {s.wind_from_deg:g}°" if s.wind_speed_kt else ", calm"))
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right", fontsize=8)
@@ -236,9 +314,15 @@ def run(args) -> int:
                          err.allowed) from None
     if base.spec.jsbsim_model is None or not base.spec.flaps:
         raise InputError("--aircraft", args.aircraft, "a JSBSim aircraft with a flap table (the 3-D planner's)")
-    if not base.holds("throttle"):
+    if not base.holds("throttle") and not base.holds("elevator"):
         raise InputError("--impairment", ",".join(i.label for i in base.impairments),
-                         "impairments that include engine-out (the footprint is the engine-out glide's)")
+                         "impairments that include engine-out or elevator-stuck:DEG (the footprint is the engine-out "
+                         "glide's, or the frozen elevator's with power)")
+    if base.holds("throttle") and base.holds("elevator"):
+        raise InputError("--impairment", ",".join(i.label for i in base.impairments),
+                         "engine-out or elevator-stuck, not both (the frozen glides are measured at idle power)")
+    if base.holds("elevator"):
+        frozen_idle_glide(base)
     folder = output_dir("--out", args.out) if args.out is not None else None
     bearings = [bearing_step * k for k in range(int(math.ceil(360.0 / bearing_step - 1e-9)))]
     fp = footprint(base, bearings_deg=bearings, runways=runways, step_ft=step)
@@ -261,4 +345,9 @@ def format_footprint(fp: Footprint) -> str:
              "bearing_deg " + " ".join(f"{'reach_' + rw + '_kft':>18}" for rw in runways)]
     for b in sorted({b for b, _ in fp.reach_ft}):
         lines.append(f"{b:11g} " + " ".join(f"{fp.reach_ft[(b, rw)] / 1000.0:18.1f}" for rw in runways))
+    if s.holds("elevator"):
+        powered = [x for x in fp.sites if x.note.startswith(POWERED)]
+        near = [x for x in fp.sites if not x.reachable]
+        lines.append(f"(the elevator frozen: reach is the idle glide's; {len(powered)} sites beyond it reached with "
+                     f"power, {len(near)} refused)")
     return "\n".join(lines)

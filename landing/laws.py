@@ -93,7 +93,7 @@ def make_sosm(scenario, plant):
     from guidance.sosm_law import SOSMLaw, SOSMLawConfig, reachable_range_ft
 
     spec = scenario.spec
-    if scenario.holds("throttle"):
+    if scenario.holds("throttle") and not (scenario.guidance == "path" and scenario.holds("elevator")):
         raise Unreachable("sosm flies with thrust alone (Paper II); with the engine out it has no control")
     rate = scenario.law_rate_hz if scenario.law_rate_hz >= 20.0 else 60.0
     jsbsim = spec.jsbsim_model is not None
@@ -122,7 +122,8 @@ def make_sosm(scenario, plant):
 
 def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     """Paper II's SOSM on the 3-D path (:class:`guidance.sosm_path.SOSMPathLaw`): on a JSBSim aircraft with the
-    elevator frozen (at an angle or where it is at the onset). No reach is checked before flight: the law learns
+    elevator frozen (at an angle or where it is at the onset); with the engine out as well, the same path law
+    flying the lateral path alone (no thrust, no flare: the touchdown is the glide's, judged as it is). No reach is checked before flight: the law learns
     the frozen trim in flight, and a site nearer than the idle glide is reached by a longer path."""
     from guidance.sosm_path import SOSMPathConfig, SOSMPathLaw
 
@@ -135,7 +136,9 @@ def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
                           "elevator-stuck:hold")
     b = spec.baseline
     limits = {} if b is None else {"max_airspeed_kcas": 1.5 * b.approach_kcas}  # (c182 102, c172p 90 KCAS)
-    return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, **limits))
+    # with the engine out too: the lateral path alone manages the glide, nothing flares (SOSMPathConfig.thrust)
+    return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, float_ft=spec.sosm_path_float_ft,
+                                      thrust=not scenario.holds("throttle"), **limits))
 
 
 # ------------------------------------------------------------------------------ sdre (Paper I)

@@ -112,8 +112,17 @@ def test_landing_footprint_writes_the_map_and_the_table(tmp_path):
                                "with a flap table (the 3-D planner's)"),
     (["--altitude-ft", "-1e5"], None),
     (["--impairment", "aileron-stuck:3"], "landing: error: --impairment: 'aileron-stuck:+3' is not allowed; "
-                                          "expected impairments that include engine-out (the footprint is the "
-                                          "engine-out glide's)"),
+                                          "expected impairments that include engine-out or elevator-stuck:DEG (the "
+                                          "footprint is the engine-out glide's, or the frozen elevator's with "
+                                          "power)"),
+    (["--impairment", "elevator-stuck:hold"], "landing: error: --impairment: 'elevator-stuck:hold' is not allowed; "
+                                              "expected elevator-stuck:DEG (a hold's angle is known only in "
+                                              "flight)"),
+    (["--impairment", "elevator-stuck:2", "--impairment", "engine-out"], "landing: error: --impairment: "
+                                                                         "'elevator-stuck:+2,engine-out' is not "
+                                                                         "allowed; expected engine-out or "
+                                                                         "elevator-stuck, not both (the frozen "
+                                                                         "glides are measured at idle power)"),
 ])
 def test_bad_footprint_input_is_one_line_exit_2(args, line, tmp_path, capsys):
     assert main(["footprint", *args, "--out", str(tmp_path / "never")]) == 2
@@ -146,3 +155,36 @@ def test_the_measured_wind_is_turned_into_the_start_frame_and_back():
                                     -true_n * math.sin(h) + true_e * math.cos(h)), abs=0.05)
     fp = footprint(s, bearings_deg=(0.0,), runways=("along",), step_ft=20_000.0)
     assert fp.wind_ne_fps == pytest.approx((true_n, true_e), abs=0.05)
+
+
+def test_the_frozen_elevator_footprint_is_the_idle_glide_and_power_beyond():
+    """``landing footprint --impairment elevator-stuck:+2``: inside the reach every site is flown at idle with
+    loops or a dogleg, beyond it with power (fuel is not limiting), none refused; straight ahead the powered glide
+    is the straight line's: (E0 − E_key) / (d − d_key), the key point d_key before the aim point."""
+    from core.units import G0_FPS2, KT_TO_FPS, RHO0_SLUG_FT3
+    from guidance.sosm_path import SOSMPathConfig, final_length_ft
+    from landing.footprint import POWERED, footprint
+    from landing.run import build_plant
+
+    base = Scenario(aircraft="c182", impairments=("elevator-stuck:2",), controller="sosm", guidance="path",
+                    altitude_ft=4500.0)
+    fp = footprint(base, bearings_deg=(0.0, 90.0, 180.0), runways=("along",), step_ft=5000.0)
+    reach = {b: fp.reach_ft[(b, "along")] for b in (0.0, 90.0, 180.0)}
+    assert reach[0.0] > reach[90.0] > reach[180.0] > 30_000.0  # turning back costs energy
+    assert all(x.reachable for x in fp.sites)
+    for x in fp.sites:
+        assert x.note.startswith(POWERED) == (x.distance_ft > reach[x.bearing_deg])
+    # the farthest straight-ahead site: its powered glide against the straight line's energy
+    far = max((x for x in fp.sites if x.bearing_deg == 0.0), key=lambda x: x.distance_ft)
+    plant = build_plant(base)
+    state = plant.state()
+    plant.close()
+    gamma, kcas = base.spec.idle_glide(2.0)
+    V = kcas * KT_TO_FPS / math.sqrt(state.density_slug_ft3 / RHO0_SLUG_FT3)
+    c = SOSMPathConfig(float_ft=base.spec.sosm_path_float_ft)
+    tan_s = math.tan(math.radians(-gamma)) / (1.0 + c.glide_margin)
+    d_key = final_length_ft(c.path.h_key_ft, tan_s, c.flare_height_ft, c.touchdown_slope) + c.float_ft
+    E0 = state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * G0_FPS2)
+    E_key = c.path.h_key_ft + V * V / (2.0 * G0_FPS2)
+    expected = -math.degrees(math.atan(0.999 * (E0 - E_key) / (far.distance_ft - d_key - state.downrange_ft)))
+    assert float(far.note.split("glide ")[1].split(" deg")[0]) == pytest.approx(expected, abs=0.06)

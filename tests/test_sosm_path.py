@@ -99,13 +99,13 @@ def _case(aircraft, stuck, altitude_ft, downrange_ft, **kw):
 
 def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     """Paper II case 1 (δe +2°, 50 kft from 4,500 ft), refused straight ahead (the idle glide reaches 59 kft):
-    the path burns the height, thrust holds it, the flare is thrust's; the trim learnt in flight agrees with the
-    spec's idle glide at +2° (measured separately: −5.20° at 88.9 KCAS)."""
+    the path burns the height, thrust holds it, the flare is thrust's (issue 20's bounds); the trim learnt in
+    flight agrees with the spec's idle glide at +2° (measured separately: −5.20° at 88.9 KCAS)."""
     r = _case("c182", "+2", 4500.0, 50_000.0)
     td = r.touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.cross_error_ft) <= 25.0
-    assert abs(td.along_error_ft) <= 1_000.0  # (the issue asks 300: not met, see docs/notes/issue-20.md)
+    assert abs(td.along_error_ft) <= 300.0
     st = r.law_stats
     gamma, kcas = aircraft_spec("c182").idle_glide(2.0)
     assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.3)
@@ -132,17 +132,48 @@ CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100
 
 @pytest.mark.slow
 @pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", CASES)
-def test_paper2_cases_land_mains_first_and_soft(stuck, altitude_ft, downrange_ft):
-    """The six cases of Paper II on JSBSim c182: landed mains first at ≤ 3 ft/s within 25 ft of the centreline
-    (measured: all six, 1.5–2.9 ft/s)."""
+def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
+    """The six cases of Paper II on JSBSim c182 (issue 20's bounds): landed mains first at ≤ 3 ft/s, within 300 ft
+    along and 25 ft across (measured: 1.25–1.39 ft/s, −50…+189 ft, ≤ 7.8 ft; the float correction was measured on
+    other sites, 40 kft from 4,500 ft)."""
     td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
-    assert td.sink_rate_fps <= 3.0 and abs(td.cross_error_ft) <= 25.0
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and abs(td.cross_error_ft) <= 25.0
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 20's |along| ≤ 300 ft: measured +178…+894 ft long (the flare floats)")
-@pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", [c for c in CASES if c != ("+2", 4000.0, 50_000.0)])
-def test_paper2_cases_touch_down_within_300_ft(stuck, altitude_ft, downrange_ft):
-    td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
-    assert abs(td.along_error_ft) <= 300.0
+@pytest.mark.parametrize("stuck", ["-2", "-1", "+1", "+2"])
+@pytest.mark.parametrize("bearing_deg", [0.0, 90.0, 180.0])
+def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg):
+    """Issue 20's matrix, the part it meets: the c182 frozen at −2…+2° from the papers' cruise start, 4,500 ft, a
+    runway 40 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank ≤ 45°.
+    (The c172p's and the holds' rows fail: docs/notes/issue-20.md.)"""
+    r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
+                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=220.1))
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+
+
+def test_a_jam_in_cruise_is_refused_in_flight_as_no_trimmable_landing():
+    """``elevator-stuck:hold@30`` in the c182's powered cruise holds the surface at the cruise trim: the law learns
+    a trim of ≈ 135 KCAS (the spec's 1.5 × approach speed allows 102) and ends the flight with that reason, not a
+    crash (on main it went in nose first at 124 KCAS)."""
+    r = _case("c182", "hold@30", 4500.0, 100_000.0)
+    assert r.outcome == "law-failure"
+    assert "no trimmable landing" in r.touchdown.reason and "KCAS" in r.touchdown.reason
+    assert r.law_stats["trim_kcas"] > 1.5 * aircraft_spec("c182").baseline.approach_kcas
+
+
+def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
+    """Both at once: no throttle is commanded (none refused), the lateral path alone spends the height at the
+    zero-thrust glide it learns, the site is reached on the centreline, and the touchdown is judged as it is (no
+    flare is possible: measured, nose first at 93 KCAS and 11.7 ft/s, 1.7 kft short)."""
+    r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:2", "engine-out"), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, downrange_ft=40_000.0))
+    td = r.touchdown
+    assert td.outcome in ("landed", "hard", "crash") and td.reason
+    assert r.plant_stats["refused_throttle_writes"] == 0
+    assert abs(td.cross_error_ft) < 25.0 and abs(td.along_error_ft) < 3_000.0
+    assert r.law_stats["trim_idle_thrust_lbf"] == pytest.approx(0.0, abs=5.0)  # a dead engine
