@@ -29,7 +29,7 @@ SPEC = AircraftSpec(
     jsbsim_model="c172p",
     controls=ControlRanges(elevator_deg=(-28.0, 23.0), aileron_deg=(-20.0, 15.0),
                            flap_detents_deg=(0.0, 10.0, 20.0, 30.0), flap_full_deg=30.0),
-    gear=Gear(nose_unit=0, main_units=(1, 2), reach_ft=30.0),
+    gear=Gear(nose_unit=0, main_units=(1, 2), reach_ft=30.0, mains_first_pitch_deg=3.52),
     limits=Limits(vne_kcas=158.0, alpha_stall_deg=16.0, limit_sink_fps=limit_sink_fps(2400.0, 174.0)),
     wing_area_ft2=174.0,
     design_model="identified",

@@ -71,7 +71,7 @@ CONTROLS = ControlRanges(elevator_deg=(-28.0, 23.0), aileron_deg=(-20.0, 15.0), 
 GEAR = Gear(nose_unit=0, main_units=(1, 2),
             main_wheel_body_ft=(-(58.2 - 43.24) * IN_TO_FT, (39.53 + 17.9) * IN_TO_FT),
             nose_wheel_body_ft=(-(-6.8 - 43.24) * IN_TO_FT, (39.53 + 20.0) * IN_TO_FT),
-            reach_ft=30.0)
+            reach_ft=30.0, mains_first_pitch_deg=1.85)
 LIMITS = Limits(vne_kcas=175.0, alpha_stall_deg=16.0, limit_sink_fps=limit_sink_fps(2950.0, 174.0))
 
 SPEC = AircraftSpec(

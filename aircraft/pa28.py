@@ -96,7 +96,7 @@ SPEC = AircraftSpec(
     jsbsim_model="pa28",
     controls=ControlRanges(elevator_deg=(-28.0, 23.0), aileron_deg=(-30.0, 15.0),
                            flap_detents_deg=(0.0, 10.0, 25.0, 40.0), flap_full_deg=40.0),
-    gear=Gear(nose_unit=0, main_units=(1, 2), reach_ft=30.0),
+    gear=Gear(nose_unit=0, main_units=(1, 2), reach_ft=30.0, mains_first_pitch_deg=5.76),
     limits=Limits(vne_kcas=148.0, alpha_stall_deg=18.0, limit_sink_fps=limit_sink_fps(2400.0, 160.0)),
     wing_area_ft2=160.0,
     design_model="identified",

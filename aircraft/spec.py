@@ -59,6 +59,9 @@ class Gear:
     nose_wheel_body_ft: tuple[float, float] | None = None
     #: no contact point lies farther from the CG (ft): above this CG height nothing can touch
     reach_ft: float = 30.0
+    #: the pitch (deg) above which the main wheels touch before the nose wheel (both at once at it): the attitude
+    #: of the line through the contact points, from the JSBSim file's gear locations (None: not known)
+    mains_first_pitch_deg: float | None = None
 
 
 def limit_sink_fps(weight_lbf: float, wing_area_ft2: float) -> float:

@@ -77,6 +77,10 @@ from guidance.sosm_law import FreezeRecovery, SOSMLawConfig
 SOSM_PATH_GAINS = SOSMGains(K1=1.0, kappa1=0.3, kappa2=0.01, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5, anti_windup=True)
 
 
+#: how far below the mains-first pitch the predicted touchdown attitude must be for the law's nose-first note (deg)
+TOUCHDOWN_PITCH_MARGIN_DEG = 0.5
+
+
 @dataclass(frozen=True)
 class SOSMPathConfig:
     """The path law's options (module docstring). ``recovery``: the freeze transient's (the ``recovery_*`` fields
@@ -109,6 +113,11 @@ class SOSMPathConfig:
     float_ft: float = 0.0  # the flare's touchdown aimed this far short of the aim point (the aircraft's measured float)
     #: the recovery unloads a zoom by this bank (:class:`~guidance.sosm_law.FreezeRecovery`; None: it does not)
     unload_bank_deg: float | None = 35.0
+    #: the law takes over at this time (s): the freeze's onset (a failure's time is known when it happens, its
+    #: angle is not); before it the aircraft flies on as trimmed (no command)
+    engage_s: float = 0.0
+    #: the pitch above which the mains touch first (the spec's gear; None: not checked), for the law's note
+    mains_first_pitch_deg: float | None = None
     #: a trim outside these ends the flight as a law failure with the reason (no trimmable landing)
     min_airspeed_kcas: float = 0.0
     max_airspeed_kcas: float = math.inf
@@ -240,11 +249,12 @@ class SOSMPathLaw:
         self.nav = Navigator(self.config.path, self.config.flare_height_ft)
         self.trim: LearntTrim | None = None
         self._internals: dict[str, float] = {}
+        self.events: list[tuple[float, str]] = []
 
     # -- the flight's phases ------------------------------------------------------------------
     def reset(self, state: AircraftState, target: LandingTarget) -> None:
         self.target = target
-        self._phase = "recover"
+        self._phase = "wait" if state.time_s < self.config.engage_s else "recover"
         self._recovery = FreezeRecovery(self.config.recovery, unload_bank_deg=self.config.unload_bank_deg)
         self._recovery.reset(state)
         window = int(self.config.learn_s * self.rate_hz) + 1
@@ -254,6 +264,7 @@ class SOSMPathLaw:
         self._updates = self._saturated = self._replans_seen = self._powered_plans = 0
         self._tv_throttle, self._last_throttle = 0.0, state.throttle_norm
         self._idle_sum, self._idle_n = 0.0, 0
+        self.events: list[tuple[float, str]] = []
         self._internals = {}
 
     def update(self, t_s: float, state: AircraftState) -> Command:
@@ -262,6 +273,12 @@ class SOSMPathLaw:
         if state.throttle_norm <= 0.001:  # the idle's thrust, where the throttle is closed
             self._idle_sum += state.thrust_lbf * math.cos(state.alpha_rad)
             self._idle_n += 1
+        if self._phase == "wait":
+            if t_s < self.config.engage_s:
+                self._internals = {"phase": -1.0}
+                return Command()
+            self._phase = "recover"
+            self._recovery.reset(state)
         if self._phase == "recover":
             cmd, done = self._recovery.step(t_s, state)
             if not self.config.thrust:  # (no throttle to command: the flaps and the bank alone)
@@ -298,7 +315,7 @@ class SOSMPathLaw:
     def _learn_sample(self, s: AircraftState) -> None:
         V = s.airspeed_tas_fps
         self._window.append((s.time_s, s.wheel_height_ft + V * V / (2.0 * G0_FPS2), V,
-                             s.thrust_lbf * math.cos(s.alpha_rad), s.airspeed_kcas))
+                             s.thrust_lbf * math.cos(s.alpha_rad), s.airspeed_kcas, s.alpha_rad))
         self._winds.append(measured_wind(s, self.target))
 
     def _start_path(self, state: AircraftState) -> None:
@@ -313,6 +330,7 @@ class SOSMPathLaw:
                              f"{c.max_airspeed_kcas:.0f} KCAS a touchdown allows")
         wn, we = np.mean(np.array(self._winds), axis=0)
         V = tr.V_tas_fps
+        self._note_touchdown(state.time_s, tr, float(np.mean(w[:, 5])))
         E = state.wheel_height_ft + V * V / (2.0 * G0_FPS2)  # (on the trim: the window's mean speed)
         plan = plan_frozen(c, V, tr.gamma_idle_deg, state, self.target, E, (wn, we))
         self._final_path, self._E_trim_ft = plan.final_path, plan.E_trim_ft
@@ -331,6 +349,25 @@ class SOSMPathLaw:
         self._flaring = False
         self._V_ref = V
         self._core.reset(0.0)
+
+    def _note_touchdown(self, t_s: float, tr: LearntTrim, alpha_rad: float) -> None:
+        """The law's notes on the touchdown the learnt trim allows (``events``): with the engine out too, the
+        glide's own sink (nothing flares); a touchdown attitude (the trim's α on the flare's last slope, or on the
+        glide) below the pitch at which the mains touch first: a nose-first landing, flown as the safest left."""
+        c = self.config
+        gamma_td = math.atan(c.touchdown_slope) if c.thrust else math.radians(-tr.gamma_idle_deg)
+        theta_td = math.degrees(alpha_rad - gamma_td)
+        if not c.thrust:
+            self.events.append((t_s, f"law: engine out and elevator frozen: no flare; the touchdown comes at the "
+                                     f"glide's sink ({tr.V_tas_fps * math.sin(gamma_td):.0f} ft/s in the glide) at "
+                                     f"{tr.kcas:.0f} KCAS"))
+        # (the prediction is the window's α: with the flare's power the c182's was 0.4 deg higher, +1.8 predicted,
+        # +2.2 flown; a margin of TOUCHDOWN_PITCH_MARGIN_DEG keeps that from a false note)
+        if c.mains_first_pitch_deg is not None and theta_td + TOUCHDOWN_PITCH_MARGIN_DEG < c.mains_first_pitch_deg:
+            self.events.append((t_s, f"law: the frozen trim touches down at about {theta_td:+.1f} deg of pitch "
+                                     f"(alpha {math.degrees(alpha_rad):.1f} deg), below the "
+                                     f"{c.mains_first_pitch_deg:.1f} deg at which the mains touch first: a nose-first "
+                                     f"landing, flown as the safest outcome left"))
 
     def _fly(self, t_s: float, s: AircraftState) -> Command:
         c = self.config

@@ -162,6 +162,8 @@ def format_report(scenario: Scenario, result, *, verbose: bool = False) -> str:
             f"pitch / bank    {r.pitch_deg:+.1f} deg / {r.bank_deg:+.1f} deg",
             f"flight time     {r.flight_time_s:.1f} s",
         ]
+    law_notes = [text for _t, text in result.events if text.startswith("law: ")]
+    lines += [f"note            {text[5:]}" for text in law_notes]
     stats = {**result.law_stats, **result.plant_stats}
     if verbose and stats:
         lines.append("stats           " + ", ".join(f"{k} {v:g}" for k, v in sorted(stats.items())))

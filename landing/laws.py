@@ -123,7 +123,8 @@ def make_sosm(scenario, plant):
 def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     """Paper II's SOSM on the 3-D path (:class:`guidance.sosm_path.SOSMPathLaw`): on a JSBSim aircraft with the
     elevator frozen (at an angle or where it is at the onset); with the engine out as well, the same path law
-    flying the lateral path alone (no thrust, no flare: the touchdown is the glide's, judged as it is). No reach is checked before flight: the law learns
+    flying the lateral path alone (no thrust, no flare: the touchdown is the glide's, judged as it is). The law
+    takes over at the freeze's onset (its time, not its angle: a failure is known when it happens). No reach is checked before flight: the law learns
     the frozen trim in flight, and a site nearer than the idle glide is reached by a longer path."""
     from guidance.sosm_path import SOSMPathConfig, SOSMPathLaw
 
@@ -138,7 +139,9 @@ def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     limits = {} if b is None else {"max_airspeed_kcas": 1.5 * b.approach_kcas}  # (c182 102, c172p 90 KCAS)
     # with the engine out too: the lateral path alone manages the glide, nothing flares (SOSMPathConfig.thrust)
     return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, float_ft=spec.sosm_path_float_ft,
-                                      thrust=not scenario.holds("throttle"), **limits))
+                                      thrust=not scenario.holds("throttle"),
+                                      mains_first_pitch_deg=spec.gear.mains_first_pitch_deg,
+                                      engage_s=stuck.onset_s, **limits))
 
 
 # ------------------------------------------------------------------------------ sdre (Paper I)

@@ -134,6 +134,8 @@ def fly(plant, law, target: LandingTarget, limits: Limits, *, t_max_s: float = 1
                             f"{len(internals_names)} values (one a name of internals_names), got {probe!r}")
         internals_rows = array("d")
         internals_of, add_internals = law.internals_values, internals_rows.frombytes
+    law_events = getattr(law, "events", None)  # (optional: (t_s, text) the law states, like the plant's)
+    n_law_events = 0
     while True:
         if not touched and step % law_every == 0:
             if observe_flight(state, math.isfinite(sum(state))):  # (finite=, given positionally)
@@ -152,6 +154,11 @@ def fly(plant, law, target: LandingTarget, limits: Limits, *, t_max_s: float = 1
             if sinks:
                 _call(sinks, "on_step", state, command,
                       dict(zip(internals_names, internals.tolist())) if fixed else internals)
+            if law_events and len(law_events) > n_law_events:
+                for ev in law_events[n_law_events:]:
+                    events.append(ev)
+                    _call(sinks, "on_event", *ev)
+                n_law_events = len(law_events)
         if step >= n_max:
             timed_out = True
             break

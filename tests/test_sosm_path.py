@@ -111,6 +111,7 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.3)
     assert st["trim_kcas"] == pytest.approx(kcas, abs=4.0)
     assert st["first_plan_dogleg_ft"] > 0.0 or st["first_plan_loops"] > 0  # the path is longer than the glide
+    assert not [text for _t, text in r.events if text.startswith("law: ")]  # nothing to warn of
     # the throttle in steady flight (the glide wings level for the last 20 s): total variation below 0.5 of full
     # travel a minute (issue 20; measured 0.30, and 0.56 over all the wings-level glide with the roll-outs' transients)
     H = r.history
@@ -144,13 +145,14 @@ def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
 @pytest.mark.slow
 @pytest.mark.parametrize("stuck", ["-2", "-1", "+1", "+2"])
 @pytest.mark.parametrize("bearing_deg", [0.0, 90.0, 180.0])
-def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg):
+@pytest.mark.parametrize("distance_ft", [25_000.0, 60_000.0])
+def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
     """Issue 20's matrix, the part it meets: the c182 frozen at −2…+2° from the papers' cruise start, 4,500 ft, a
-    runway 40 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank ≤ 45°.
-    (The c172p's and the holds' rows fail: docs/notes/issue-20.md.)"""
+    runway 25 or 60 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank
+    ≤ 45° (measured: 24 of 24, −202…+100 ft). (The c172p's and the holds' rows fail: docs/notes/issue-20.md.)"""
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
-                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=220.1))
+                              site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=220.1))
     td = r.touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
@@ -177,3 +179,35 @@ def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
     assert r.plant_stats["refused_throttle_writes"] == 0
     assert abs(td.cross_error_ft) < 25.0 and abs(td.along_error_ft) < 3_000.0
     assert r.law_stats["trim_idle_thrust_lbf"] == pytest.approx(0.0, abs=5.0)  # a dead engine
+    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    assert any("no flare" in text for text in notes)  # the reason stated before the touchdown
+
+
+@pytest.mark.parametrize("aircraft", ["c182", "c172p", "pa28"])
+def test_mains_first_pitch_is_the_line_through_the_jsbsim_gear(aircraft):
+    """The spec's pitch above which the mains touch first, against the JSBSim file's own gear locations (the
+    attitude at which the nose wheel and the mains are at the same height)."""
+    import os
+    import re
+
+    import jsbsim
+
+    spec = aircraft_spec(aircraft)
+    xml = open(os.path.join(jsbsim.get_default_root_dir(), "aircraft", spec.jsbsim_model,
+                            spec.jsbsim_model + ".xml")).read()
+    loc = dict((name, (float(x), float(z))) for name, x, z in re.findall(
+        r'<contact type="BOGEY" name="(NOSE|LEFT_MAIN)">.*?<x>\s*([-\d.]+)\s*</x>.*?<z>\s*([-\d.]+)\s*</z>', xml, re.S))
+    (xn, zn), (xm, zm) = loc["NOSE"], loc["LEFT_MAIN"]  # structural frame: x aft, z up (inches)
+    assert spec.gear.mains_first_pitch_deg == pytest.approx(math.degrees(math.atan2(zm - zn, xm - xn)), abs=0.01)
+
+
+def test_a_trim_that_lands_nose_first_is_stated_and_flown():
+    """The c172p frozen at +1° trims at ≈ 80 KCAS with α ≈ 2.6°: on the flare's last slope that is ≈ +1.8° of
+    pitch, below the 3.5° its gear needs for the mains to touch first. The law says so before the path and flies
+    it (the judge's outcome stands: nose first)."""
+    r = run_scenario(Scenario(aircraft="c172p", impairments=("elevator-stuck:1",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=90.0, site_distance_ft=40_000.0,
+                              downrange_ft=40_000.0))
+    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    assert len(notes) == 1 and "nose-first" in notes[0] and "3.5 deg" in notes[0]
+    assert r.touchdown.first_contact in ("nose", "both") or r.touchdown.outcome == "crash"
