@@ -25,7 +25,7 @@ The elevator is stuck, the engine runs: thrust and the ailerons are all the law 
    exponential flare (:class:`guidance.paths.FlarePath`, 100 ft, touchdown slope 0.015) at the aim point, over
    the ground along the runway's centreline (the line's slope over the ground the air glide's in the wind along
    the runway); beyond the aim point the touchdown slope goes on below the ground.
-5. The flare (below ``flare_height_ft`` on that line; ``flare_law="height"``): Paper II's own sliding variable on
+5. The flare (below ``flare_height_ft`` on that line): Paper II's own sliding variable on
    the height, σ = ṡ + K1 s (eq. 35, s = h − h_c), with the thrust's effect on σ̇ taken through the lift:
    ũ = V T / (W τ_flare) (a thrust step's steady climb V ΔT / W, reached in about τ_flare).
 
@@ -73,7 +73,7 @@ from guidance.sosm import SOSMController, SOSMGains
 from guidance.sosm_law import FreezeRecovery, SOSMLawConfig
 
 #: the path law's SOSM gains: κ1 (ft/s)/ft^½, κ2 (ft/s²)/ft^ν2, the differentiator's order r_h = 7 (Paper II) and
-#: its bound L_h on φ's sixth derivative (ft/s⁷)
+#: its bound L_h on φ's sixth derivative (ft/s⁷); K1 is unused (the energy error is σ itself)
 SOSM_PATH_GAINS = SOSMGains(K1=1.0, kappa1=0.3, kappa2=0.01, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5, anti_windup=True)
 
 
@@ -104,7 +104,6 @@ class SOSMPathConfig:
     flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.35, kappa2=0.03, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
                                        anti_windup=True)
     flare_tau_s: float = 3.0
-    flare_law: str = "height"  # "height": the flare's law below flare_height_ft; "energy": the path's law on
     flare_height_ft: float = 100.0
     touchdown_slope: float = 0.015
     #: False with the engine out too: the lateral path (and the recovery's flaps) alone manage the glide; the path
@@ -338,6 +337,10 @@ class SOSMPathLaw:
         self._path_rec = as_record(self.nav.rec["path"])  # (a view: the navigator's own path)
         p = fields_of(self._path_rec)
         self._powered_plans += int(plan.powered)
+        if p.status == gp.SHORT:  # (only without thrust: with it a short plan is flown powered)
+            self.events.append((state.time_s, f"law: the runway is beyond the frozen glide: its shortest path costs "
+                                              f"{p.E_path_ft:.0f} ft of energy, there are {E - p.E_key_ft:.0f}; "
+                                              "flown towards it, the touchdown short of it"))
         if p.status == gp.LONG:
             raise LawFailure(f"too much energy for the runway even with {c.path.loops_max} loops "
                              f"(the frozen trim's idle glide {tr.gamma_idle_deg:.1f} deg at {tr.kcas:.0f} KCAS)")
@@ -396,7 +399,7 @@ class SOSMPathLaw:
             pt = self._final_path.at(along)
             x_f = self._final_path.x_f_ft
             h_c = pt.h_ft - c.touchdown_slope * max(along - x_f, 0.0)
-            if not self._flaring and h_c <= c.flare_height_ft and c.flare_law == "height":
+            if not self._flaring and h_c <= c.flare_height_ft:
                 self._flaring = True  # the flare's law takes over from the thrust now applied
                 self._flare_core.reset(0.0)
                 self._flare_core.omega = V * s.thrust_lbf / (W * c.flare_tau_s)

@@ -211,3 +211,14 @@ def test_a_trim_that_lands_nose_first_is_stated_and_flown():
     notes = [text for _t, text in r.events if text.startswith("law: ")]
     assert len(notes) == 1 and "nose-first" in notes[0] and "3.5 deg" in notes[0]
     assert r.touchdown.first_contact in ("nose", "both") or r.touchdown.outcome == "crash"
+
+
+def test_a_runway_beyond_the_frozen_glide_with_the_engine_out_is_stated_before_the_touchdown_short():
+    """Engine out and the elevator frozen at −2°: the recovery's flaps and the glide leave a runway 30 kft behind
+    out of reach; the law says so when it plans (measured: 28.7 kft short, nose first)."""
+    r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:-2", "engine-out"), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=180.0, site_distance_ft=30_000.0,
+                              downrange_ft=30_000.0))
+    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    assert any("beyond the frozen glide" in text for text in notes), notes
+    assert not r.touchdown.on_runway
