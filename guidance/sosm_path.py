@@ -261,7 +261,7 @@ class SOSMPathLaw:
         self._winds = deque(maxlen=window)
         self.trim, self._final_path, self.first_plan = None, None, {}
         self._updates = self._saturated = self._replans_seen = self._powered_plans = 0
-        self._tv_throttle, self._last_throttle = 0.0, state.throttle_norm
+        self._tv_throttle, self._last_throttle = 0.0, None  # (the throttle's travel from the path's start)
         self._idle_sum, self._idle_n = 0.0, 0
         self.events: list[tuple[float, str]] = []
         self._internals = {}
@@ -428,7 +428,8 @@ class SOSMPathLaw:
         T += T_damp
         self._updates += 1
         self._saturated += int(T <= T_lo or T >= T_hi)
-        self._tv_throttle += abs(s.throttle_norm - self._last_throttle)
+        if self._last_throttle is not None:
+            self._tv_throttle += abs(s.throttle_norm - self._last_throttle)
         self._last_throttle = s.throttle_norm
         bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
         core = core.last
@@ -444,6 +445,8 @@ class SOSMPathLaw:
 
     def stats(self) -> dict[str, float]:
         out = {"updates": float(self._updates), "saturated_fraction": self._saturated / max(self._updates, 1)}
+        if self._updates > 1:  # the throttle's total variation a minute over the path, the final and the flare
+            out["throttle_travel_per_min"] = self._tv_throttle / ((self._updates - 1) / self.rate_hz / 60.0)
         if self.trim is not None:
             tr = self.trim
             out.update(trim_kcas=tr.kcas, trim_gamma0_deg=tr.gamma0_deg, trim_drag_lbf=tr.drag_lbf,

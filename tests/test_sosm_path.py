@@ -125,6 +125,10 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     minutes = steady.sum() * dt / 60.0
     tv = np.abs(np.diff(thr))[steady[1:] & steady[:-1]].sum()
     assert minutes > 1.0 and tv / minutes < 0.5
+    # the law's own count of the throttle's travel over the path, the final and the flare, against the history's
+    flown = H["law_phase"] >= 1.0
+    travel = np.abs(np.diff(thr[flown])).sum() / ((flown.sum() - 1) * dt / 60.0)
+    assert st["throttle_travel_per_min"] == pytest.approx(travel, rel=0.05)
 
 
 CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100_000.0) for a in
