@@ -9,7 +9,7 @@ floats. A law whose internals always have the same names may give ``internals_na
 ``internals_values()`` (their values in that order, a 1-D float64 array; the loop copies it at once) so the
 loop records them as rows of floats. A law may keep ``events``, a list of ``(t_s, text)`` it appends to (what it
 found and what it will do about it: a trim with no mains-first landing, say); the loop passes them on like the
-plant's. A law that fails numerically raises :class:`~core.errors.LawFailure`
+plant's, each marked ``law: ``. A law that fails numerically raises :class:`~core.errors.LawFailure`
 (or a subclass) with the reason; the loop ends the run as ``law-failure`` and writes nothing more into the
 plant.
 

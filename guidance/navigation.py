@@ -388,6 +388,20 @@ def plan_path(polars: dict, flaps: tuple, state, target, *, flaps_deg: float | N
     return min(options, key=lambda o: o[0])[1]
 
 
+def final_ground_factor(V_fps: float, wind_ne_fps: tuple[float, float], runway_heading_rad: float) -> float:
+    """How much longer over the ground than in the air a final flown at ``V_fps`` is, in the wind ``wind_ne_fps``
+    (towards, track frame) along a runway of heading ``runway_heading_rad`` (track frame): the ground speed over the
+    airspeed, (V + w_along) / V, w_along + with a tailwind; held within 0.3…2."""
+    w_along = wind_ne_fps[0] * math.cos(runway_heading_rad) + wind_ne_fps[1] * math.sin(runway_heading_rad)
+    return min(max((V_fps + w_along) / V_fps, 0.3), 2.0)
+
+
+def turn_sizing_bank_deg(bank_plan_deg: float, speed_margin: float) -> float:
+    """The bank whose turn radius at the planned speed is the planned bank's at ``1 + speed_margin`` times that
+    speed (R ∝ V² / tan φ): the turns sized so that the planned bank holds when faster."""
+    return math.degrees(math.atan(math.tan(math.radians(bank_plan_deg)) / (1.0 + speed_margin) ** 2))
+
+
 def farthest_planned(planned, lo_ft: float, hi_ft: float, tol_ft: float = 100.0) -> float:
     """The farthest distance in [lo_ft, hi_ft] that ``planned(d)`` accepts, to ``tol_ft``, by bisection from a
     planned ``lo_ft`` and an unplanned ``hi_ft`` (the glide's reach along one bearing)."""
@@ -406,11 +420,7 @@ def _options(polars, glide, settings, state, target, x, y, psi_air, E0_of, field
     for cfg in settings:
         U_app, g_app, E_key, final = final_approach(polars[cfg.flaps_deg], cfg, h_key_ft, h_flare_ft, field)
         float_ft = cfg.float_ft - float_short_ft  # the 3-D final's flare floats less (plan_path)
-        # over the ground, the final and the float stretch with the wind along the runway (tailwind +): the air
-        # path's length times the ground speed over the airspeed
-        w_along = wind_ne_fps[0] * math.cos(target.runway_heading_rad) + wind_ne_fps[1] * math.sin(
-            target.runway_heading_rad)
-        ground = min(max((U_app + w_along) / U_app, 0.3), 2.0)
+        ground = final_ground_factor(U_app, wind_ne_fps, target.runway_heading_rad)
         final, float_ft = final * ground, float_ft * ground
         d_key = final + float_ft
         pol = polars[glide.flaps_deg]
@@ -425,8 +435,8 @@ def _options(polars, glide, settings, state, target, x, y, psi_air, E0_of, field
         tan_t = (1.0 + energy_margin) * math.tan(-polar_gamma_turn(pp, rho, V, 1.0 / math.cos(math.radians(
             bank_plan_deg))))
         # the turns sized for a speed above the planned one, so that the planned bank holds when faster
-        R_bank = math.degrees(math.atan(math.tan(math.radians(bank_plan_deg)) / (1.0 + speed_margin) ** 2))
-        rec = gp.glide_record(V_fps=V, bank_deg=R_bank, tan_s=tan_s, tan_t=tan_t,
+        rec = gp.glide_record(V_fps=V, bank_deg=turn_sizing_bank_deg(bank_plan_deg, speed_margin),
+                              tan_s=tan_s, tan_t=tan_t,
                               aim_n_ft=target.downrange_ft, aim_e_ft=target.crossrange_ft,
                               rwy_psi_rad=target.runway_heading_rad, d_key_ft=d_key, E_key_ft=E_key,
                               k_max=loops_max, g_fps2=ac.g_fps2)

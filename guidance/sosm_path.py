@@ -67,7 +67,8 @@ from core.jit import as_record, fields_of
 from core.state import AircraftState, Command, LandingTarget
 from core.units import G0_FPS2, RAD_TO_DEG
 from guidance import glide_path as gp
-from guidance.navigation import Navigator, PathGuidance, frame_inputs, measured_wind
+from guidance.navigation import (Navigator, PathGuidance, final_ground_factor, frame_inputs, measured_wind,
+                                 turn_sizing_bank_deg)
 from guidance.paths import FlarePath
 from guidance.sosm import SOSMController, SOSMGains
 from guidance.sosm_law import FreezeRecovery, SOSMLawConfig
@@ -179,10 +180,8 @@ def final_length_ft(h_key_ft: float, slope: float, flare_height_ft: float, touch
 class FrozenPlan:
     """The 3-D plan with the elevator frozen (:func:`plan_frozen`)."""
 
-    path: np.ndarray  # the GLIDE record
-    status: int
+    path: np.ndarray  # the GLIDE record (its status: the plan's)
     powered: bool  # short of energy at the idle glide less the margin: flown at the glide the energy affords
-    tan_idle: float  # the idle glide's energy a foot
     final_path: FlarePath  # the final over the ground, along the centreline from the aim point
     E_trim_ft: float  # V_trim² / 2g
 
@@ -196,10 +195,8 @@ def plan_frozen(c: SOSMPathConfig, V_fps: float, gamma_idle_deg: float, state, t
     tan_idle = math.tan(math.radians(-gamma_idle_deg))
     tan_s = tan_idle / (1.0 + c.glide_margin) if c.thrust else tan_idle
     tan_t = tan_s / math.cos(math.radians(c.path.bank_plan_deg))
-    wn, we = wind_ne_fps
-    # the final over the ground: the air glide's slope in the wind along the runway (tailwind +)
-    w_along = wn * math.cos(target.runway_heading_rad) + we * math.sin(target.runway_heading_rad)
-    ground = min(max((V_fps + w_along) / V_fps, 0.3), 2.0)
+    # the final over the ground: the air glide's slope in the wind along the runway
+    ground = final_ground_factor(V_fps, wind_ne_fps, target.runway_heading_rad)
     h_key = c.path.h_key_ft
     d_key = final_length_ft(h_key, tan_s / ground, c.flare_height_ft, c.touchdown_slope)
     # (the flare's touchdown aimed float_ft short of the aim point: the float measured beyond it)
@@ -207,14 +204,14 @@ def plan_frozen(c: SOSMPathConfig, V_fps: float, gamma_idle_deg: float, state, t
     final = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=-c.float_ft, flare_height_ft=c.flare_height_ft,
                       touchdown_slope=c.touchdown_slope)
     E_trim = V_fps * V_fps / (2.0 * g)
-    R_bank = math.degrees(math.atan(math.tan(math.radians(c.path.bank_plan_deg)) / (1.0 + c.speed_margin) ** 2))
-    rec = gp.glide_record(V_fps=V_fps, bank_deg=R_bank, tan_s=tan_s, tan_t=tan_t, aim_n_ft=target.downrange_ft,
+    rec = gp.glide_record(V_fps=V_fps, bank_deg=turn_sizing_bank_deg(c.path.bank_plan_deg, c.speed_margin),
+                          tan_s=tan_s, tan_t=tan_t, aim_n_ft=target.downrange_ft,
                           aim_e_ft=target.crossrange_ft, rwy_psi_rad=target.runway_heading_rad, d_key_ft=d_key,
                           E_key_ft=h_key + E_trim, k_max=c.path.loops_max, g_fps2=g)
     x, y, psi_air = frame_inputs(state, target)
-    gp.plan(rec, state.time_s, x, y, psi_air, E_ft, wn, we)
+    gp.plan(rec, state.time_s, x, y, psi_air, E_ft, *wind_ne_fps)
     powered = power_if_short(rec, E_ft) if c.thrust else False
-    return FrozenPlan(rec, int(fields_of(rec).status), powered, tan_idle, final, E_trim)
+    return FrozenPlan(rec, powered, final, E_trim)
 
 
 def power_if_short(rec: np.ndarray, E_ft: float) -> bool:
@@ -263,7 +260,7 @@ class SOSMPathLaw:
         self._updates = self._saturated = self._replans_seen = self._powered_plans = 0
         self._tv_throttle, self._last_throttle = 0.0, None  # (the throttle's travel from the path's start)
         self._idle_sum, self._idle_n = 0.0, 0
-        self.events: list[tuple[float, str]] = []
+        self.events.clear()
         self._internals = {}
 
     def update(self, t_s: float, state: AircraftState) -> Command:
@@ -302,9 +299,7 @@ class SOSMPathLaw:
         self._learn_sample(state)
         w = self._window
         if len(w) == w.maxlen:
-            spread = float(np.std([x[4] for x in w]))
-            if spread < c.settle_kcas_std or t_s - self._t_settle >= c.settle_max_s:
-                self._settle_spread = spread
+            if float(np.std([x[4] for x in w])) < c.settle_kcas_std or t_s - self._t_settle >= c.settle_max_s:
                 self._start_path(state)
                 return self._fly(t_s, state)
         T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0) if c.thrust else None
@@ -333,12 +328,12 @@ class SOSMPathLaw:
         E = state.wheel_height_ft + V * V / (2.0 * G0_FPS2)  # (on the trim: the window's mean speed)
         plan = plan_frozen(c, V, tr.gamma_idle_deg, state, self.target, E, (wn, we))
         self._final_path, self._E_trim_ft = plan.final_path, plan.E_trim_ft
-        self.nav.reset_path(state, self.target, plan.path, V, plan.status)
+        self.nav.reset_path(state, self.target, plan.path, V, int(fields_of(plan.path).status))
         self._path_rec = as_record(self.nav.rec["path"])  # (a view: the navigator's own path)
-        p = fields_of(self._path_rec)
+        self._path = p = fields_of(self._path_rec)
         self._powered_plans += int(plan.powered)
         if p.status == gp.SHORT:  # (only without thrust: with it a short plan is flown powered)
-            self.events.append((state.time_s, f"law: the runway is beyond the frozen glide: its shortest path costs "
+            self.events.append((state.time_s, f"the runway is beyond the frozen glide: its shortest path costs "
                                               f"{p.E_path_ft:.0f} ft of energy, there are {E - p.E_key_ft:.0f}; "
                                               "flown towards it, the touchdown short of it"))
         if p.status == gp.LONG:
@@ -361,13 +356,13 @@ class SOSMPathLaw:
         gamma_td = math.atan(c.touchdown_slope) if c.thrust else math.radians(-tr.gamma_idle_deg)
         theta_td = math.degrees(alpha_rad - gamma_td)
         if not c.thrust:
-            self.events.append((t_s, f"law: engine out and elevator frozen: no flare; the touchdown comes at the "
+            self.events.append((t_s, f"engine out and elevator frozen: no flare; the touchdown comes at the "
                                      f"glide's sink ({tr.V_tas_fps * math.sin(gamma_td):.0f} ft/s in the glide) at "
                                      f"{tr.kcas:.0f} KCAS"))
         # (the prediction is the window's α: with the flare's power the c182's was 0.4 deg higher, +1.8 predicted,
         # +2.2 flown; a margin of TOUCHDOWN_PITCH_MARGIN_DEG keeps that from a false note)
         if c.mains_first_pitch_deg is not None and theta_td + TOUCHDOWN_PITCH_MARGIN_DEG < c.mains_first_pitch_deg:
-            self.events.append((t_s, f"law: the frozen trim touches down at about {theta_td:+.1f} deg of pitch "
+            self.events.append((t_s, f"the frozen trim touches down at about {theta_td:+.1f} deg of pitch "
                                      f"(alpha {math.degrees(alpha_rad):.1f} deg), below the "
                                      f"{c.mains_first_pitch_deg:.1f} deg at which the mains touch first: a nose-first "
                                      f"landing, flown as the safest outcome left"))
@@ -376,7 +371,7 @@ class SOSMPathLaw:
         c = self.config
         nav, nv = self.nav, self.nav.nav
         nav.update(t_s, s, G0_FPS2)
-        p = fields_of(self._path_rec)
+        p = self._path
         if int(nv.replans) != self._replans_seen:  # the navigator replanned: short of energy → powered
             self._replans_seen = int(nv.replans)
             if p.status == gp.SHORT and c.thrust:
@@ -433,7 +428,8 @@ class SOSMPathLaw:
         self._last_throttle = s.throttle_norm
         bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
         core = core.last
-        self._internals = {"phase": 1.0 + float(nv.final) + float(self._flaring), "sigma": sigma, "omega": core["omega"],
+        self._internals = {"phase": 1.0 + float(nv.final) + float(self._flaring), "sigma": sigma,
+                           "omega": core["omega"],
                            "phi_hat": core["phi_hat"], "u_tilde": core["u_tilde"], "thrust_cmd_lbf": T,
                            "energy_cmd_ft": E_c, "altitude_cmd_ft": h_c, "bank_cmd_deg": bank,
                            "along_ft": float(nv.along_ft), "cross_ft": float(nv.cross_ft),
@@ -451,7 +447,8 @@ class SOSMPathLaw:
             tr = self.trim
             out.update(trim_kcas=tr.kcas, trim_gamma0_deg=tr.gamma0_deg, trim_drag_lbf=tr.drag_lbf,
                        trim_idle_thrust_lbf=tr.idle_thrust_lbf, trim_gamma_idle_deg=tr.gamma_idle_deg,
-                       plan_powered=float(self._powered_plans), **{f"first_plan_{k}": v for k, v in self.first_plan.items()})
+                       plan_powered=float(self._powered_plans),
+                       **{f"first_plan_{k}": v for k, v in self.first_plan.items()})
             nv = self.nav.nav
             out.update(plan_replans=float(nv.replans), wind_estimate_n_fps=float(nv.wn_fps),
                        wind_estimate_e_fps=float(nv.we_fps))

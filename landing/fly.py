@@ -144,6 +144,8 @@ def headline(scenario: Scenario) -> str:
 
 
 def format_report(scenario: Scenario, result, *, verbose: bool = False) -> str:
+    from landing.loop import LAW_EVENT
+
     r = result.touchdown
     lines = [headline(scenario), f"outcome         {r.outcome}  ({r.reason})"]
     if r.first_contact != "none":
@@ -162,8 +164,8 @@ def format_report(scenario: Scenario, result, *, verbose: bool = False) -> str:
             f"pitch / bank    {r.pitch_deg:+.1f} deg / {r.bank_deg:+.1f} deg",
             f"flight time     {r.flight_time_s:.1f} s",
         ]
-    law_notes = [text for _t, text in result.events if text.startswith("law: ")]
-    lines += [f"note            {text[5:]}" for text in law_notes]
+    lines += [f"note            {text[len(LAW_EVENT):]}" for _t, text in result.events
+              if text.startswith(LAW_EVENT)]
     stats = {**result.law_stats, **result.plant_stats}
     if verbose and stats:
         lines.append("stats           " + ", ".join(f"{k} {v:g}" for k, v in sorted(stats.items())))

@@ -39,6 +39,7 @@ class FootprintSite:
     distance_ft: float
     reachable: bool
     note: str
+    powered: bool = False  # (elevator frozen) reached only with power: beyond the idle glide
 
 
 @dataclass(frozen=True)
@@ -80,20 +81,21 @@ def footprint(base: Scenario, bearings_deg=tuple(range(0, 360, 15)), runways=("a
             for rw in runways:
                 rows, misses = [], 0  # outwards, until two refusals past the last planned site
                 for k in range(1, int(d_max // step_ft) + 1):
-                    rows.append((step_ft * k, *plan(b, rw, step_ft * k)))
+                    rows.append((step_ft * k, *plan(b, rw, step_ft * k)))  # (distance, planned, note, powered)
                     misses = 0 if rows[-1][1] else misses + 1
-                    if misses >= 2 and any(good for _, good, _ in rows):
+                    if misses >= 2 and any(row[1] for row in rows):
                         break
-                # (with the elevator frozen every site beyond the idle glide is reached with power: the reach is
-                # the idle glide's, the farthest site flown without power)
-                unpowered = (lambda d: plan(b, rw, d)[0] and not plan(b, rw, d)[1].startswith(POWERED)) if frozen \
-                    else (lambda d: plan(b, rw, d)[0])
-                ok = [d for d, good, note in rows if good and not (frozen and note.startswith(POWERED))]
+
+                def unpowered(d):  # (the reach is the farthest site flown without power: with the elevator
+                    good, _note, powered = plan(b, rw, d)  # frozen every site beyond the idle glide has power)
+                    return good and not powered
+
+                ok = [d for d, good, _note, powered in rows if good and not powered]
                 edge = 0.0
                 if ok:
                     edge = farthest_planned(unpowered, max(ok), max(ok) + step_ft, tol_ft)
                 reach[(float(b), rw)] = edge
-                sites += [FootprintSite(float(b), rw, d, good, note) for d, good, note in rows]
+                sites += [FootprintSite(float(b), rw, *row) for row in rows]
         wind = measured_wind(state, base.target())
         h0 = math.radians(base.heading_deg)  # frame -> true north/east
         wind_ne = (wind[0] * math.cos(h0) - wind[1] * math.sin(h0), wind[0] * math.sin(h0) + wind[1] * math.cos(h0))
@@ -102,12 +104,12 @@ def footprint(base: Scenario, bearings_deg=tuple(range(0, 360, 15)), runways=("a
     return Footprint(base, wind_ne, tuple(sites), reach)
 
 
-#: the note of a site the frozen elevator reaches only with power
+#: the note's first word of a site the frozen elevator reaches only with power
 POWERED = "powered"
 
 
 def _engine_out_planner(base: Scenario, state):
-    """plan(bearing, runway, distance) -> (planned, note): the engine-out SDRE's planner."""
+    """plan(bearing, runway, distance) -> (planned, note, powered): the engine-out SDRE's planner (never powered)."""
     from guidance.navigation import PathPlan
     from guidance.sdre_path import SDREPathLaw
     from landing.laws import sdre_config
@@ -118,8 +120,8 @@ def _engine_out_planner(base: Scenario, state):
         p = law.plan_for(state, _site(base, b, rw, d).target(), explain=False)
         if isinstance(p, PathPlan):
             flaps = p.approach.config.flaps_deg
-            return True, f"flaps {flaps:g}, {p.candidates[flaps][1]} loops"
-        return False, p.split(": ", 1)[-1] if isinstance(p, str) else "no plan"
+            return True, f"flaps {flaps:g}, {p.candidates[flaps][1]} loops", False
+        return False, p.split(": ", 1)[-1] if isinstance(p, str) else "no plan", False
 
     return plan
 
@@ -140,8 +142,8 @@ def frozen_idle_glide(base: Scenario) -> tuple[float, float]:
 
 
 def _frozen_planner(base: Scenario, state):
-    """plan(bearing, runway, distance) -> (planned, note) with the elevator frozen at a stated angle, the engine
-    running: the SOSM path law's planner (:func:`guidance.sosm_path.plan_frozen`) for the spec's measured idle
+    """plan(bearing, runway, distance) -> (planned, note, powered) with the elevator frozen at a stated angle, the
+    engine running: the SOSM path law's planner (:func:`guidance.sosm_path.plan_frozen`) for the spec's measured idle
     glide at that angle, from the start's pose with the start's energy (the freeze zooms the excess speed into
     height; the transient's own drift and losses are not modelled). A site within the idle glide is flown with
     loops and a dogleg; beyond it, with power (fuel is not limiting: full power climbs at every angle measured);
@@ -164,14 +166,13 @@ def _frozen_planner(base: Scenario, state):
         try:
             p = plan_frozen(config, V, gamma, state, target, E0, measured_wind(state, target))
         except LawFailure as err:
-            return False, str(err)
+            return False, str(err), False
         f = fields_of(p.path)
-        if p.status == gp.LONG:
-            return False, f"too near: more energy than {config.path.loops_max} loops burn"
+        if f.status == gp.LONG:
+            return False, f"too near: more energy than {config.path.loops_max} loops burn", False
         if p.powered:
-            glide_deg = -math.degrees(math.atan(float(f.tan_s)))
-            return True, f"{POWERED}: glide {glide_deg:.1f} deg (idle {gamma:.1f})"
-        return True, f"idle glide, {int(f.k)} loops"
+            return True, f"{POWERED}: glide {-math.degrees(math.atan(float(f.tan_s))):.1f} deg (idle {gamma:.1f})", True
+        return True, f"idle glide, {int(f.k)} loops", False
 
     return plan
 
@@ -220,9 +221,9 @@ def footprint_figure(fp: Footprint):
         ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", color=colours.get(rw, "k"),
                 label=f"{'idle glide' if frozen else 'reach'}, runway {rw} the bearing")
         ok = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.runway == rw and x.reachable
-              and not x.note.startswith(POWERED)]
+              and not x.powered]
         ax.plot([p[0] for p in ok], [p[1] for p in ok], ".", ms=3, color=colours.get(rw, "k"), alpha=0.5)
-    powered = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.note.startswith(POWERED)]
+    powered = [east_north(x.bearing_deg, x.distance_ft) for x in fp.sites if x.powered]
     if powered:
         ax.plot([p[0] for p in powered], [p[1] for p in powered], ".", ms=2, color="tab:red", alpha=0.35,
                 label="reached with power")
@@ -346,7 +347,7 @@ def format_footprint(fp: Footprint) -> str:
     for b in sorted({b for b, _ in fp.reach_ft}):
         lines.append(f"{b:11g} " + " ".join(f"{fp.reach_ft[(b, rw)] / 1000.0:18.1f}" for rw in runways))
     if s.holds("elevator"):
-        powered = [x for x in fp.sites if x.note.startswith(POWERED)]
+        powered = [x for x in fp.sites if x.powered]
         near = [x for x in fp.sites if not x.reachable]
         lines.append(f"(the elevator frozen: reach is the idle glide's; {len(powered)} sites beyond it reached with "
                      f"power, {len(near)} refused)")

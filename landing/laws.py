@@ -124,8 +124,9 @@ def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     """Paper II's SOSM on the 3-D path (:class:`guidance.sosm_path.SOSMPathLaw`): on a JSBSim aircraft with the
     elevator frozen (at an angle or where it is at the onset); with the engine out as well, the same path law
     flying the lateral path alone (no thrust, no flare: the touchdown is the glide's, judged as it is). The law
-    takes over at the freeze's onset (its time, not its angle: a failure is known when it happens). No reach is checked before flight: the law learns
-    the frozen trim in flight, and a site nearer than the idle glide is reached by a longer path."""
+    takes over at the freeze's onset (its time, not its angle: a failure is known when it happens). No reach is
+    checked before flight: the law learns the frozen trim in flight, and a site nearer than the idle glide is
+    reached by a longer path."""
     from guidance.sosm_path import SOSMPathConfig, SOSMPathLaw
 
     spec = scenario.spec

@@ -134,7 +134,7 @@ def fly(plant, law, target: LandingTarget, limits: Limits, *, t_max_s: float = 1
                             f"{len(internals_names)} values (one a name of internals_names), got {probe!r}")
         internals_rows = array("d")
         internals_of, add_internals = law.internals_values, internals_rows.frombytes
-    law_events = getattr(law, "events", None)  # (optional: (t_s, text) the law states, like the plant's)
+    law_events = getattr(law, "events", None)  # (optional: (t_s, text) the law states, tagged LAW_EVENT here)
     n_law_events = 0
     while True:
         if not touched and step % law_every == 0:
@@ -155,9 +155,9 @@ def fly(plant, law, target: LandingTarget, limits: Limits, *, t_max_s: float = 1
                 _call(sinks, "on_step", state, command,
                       dict(zip(internals_names, internals.tolist())) if fixed else internals)
             if law_events and len(law_events) > n_law_events:
-                for ev in law_events[n_law_events:]:
-                    events.append(ev)
-                    _call(sinks, "on_event", *ev)
+                for t_ev, text in law_events[n_law_events:]:
+                    events.append((t_ev, LAW_EVENT + text))
+                    _call(sinks, "on_event", t_ev, LAW_EVENT + text)
                 n_law_events = len(law_events)
         if step >= n_max:
             timed_out = True
@@ -194,6 +194,10 @@ def fly(plant, law, target: LandingTarget, limits: Limits, *, t_max_s: float = 1
 
     return _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks,
                    internals_names)
+
+
+#: the prefix of the events a law states (the report shows them as notes)
+LAW_EVENT = "law: "
 
 
 def _finish(judge, state, timed_out, rows, internals_rows, cmd_rows, events, law, plant, sinks,

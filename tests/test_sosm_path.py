@@ -191,14 +191,12 @@ def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
 def test_mains_first_pitch_is_the_line_through_the_jsbsim_gear(aircraft):
     """The spec's pitch above which the mains touch first, against the JSBSim file's own gear locations (the
     attitude at which the nose wheel and the mains are at the same height)."""
-    import os
     import re
 
-    import jsbsim
+    from aircraft.jsbsim.aero_scale import model_file
 
     spec = aircraft_spec(aircraft)
-    xml = open(os.path.join(jsbsim.get_default_root_dir(), "aircraft", spec.jsbsim_model,
-                            spec.jsbsim_model + ".xml")).read()
+    xml = model_file(spec.jsbsim_model).read_text()
     loc = dict((name, (float(x), float(z))) for name, x, z in re.findall(
         r'<contact type="BOGEY" name="(NOSE|LEFT_MAIN)">.*?<x>\s*([-\d.]+)\s*</x>.*?<z>\s*([-\d.]+)\s*</z>', xml, re.S))
     (xn, zn), (xm, zm) = loc["NOSE"], loc["LEFT_MAIN"]  # structural frame: x aft, z up (inches)

@@ -69,8 +69,10 @@ class JSBSimPlant:
         self._next_onset_step = 0  # resolve at the first step (and report what is active from the start)
         self._aileron_held = False
         self._throttle_held = False
-        self._throttle_slew = (spec.controls.throttle_rate_per_s, built.trim["throttle_norm"], 0.0)  # rate, last, t
-        self._throttle_target = built.trim["throttle_norm"]  # where a slewing throttle is going
+        self._throttle_rate = spec.controls.throttle_rate_per_s
+        # the throttle last written, when, and where a slewing throttle is going
+        self._throttle_last, self._throttle_t_s = built.trim["throttle_norm"], 0.0
+        self._throttle_target = built.trim["throttle_norm"]
         self._dirty = True
         self._thrust_tracking = False
         self._saturated = False
@@ -148,12 +150,11 @@ class JSBSimPlant:
     def _slewed(self, u: float) -> float:
         """The throttle ``u`` as the throttle gets there: at most the spec's ``throttle_rate_per_s`` times the time
         since the last write away from the last (an impairment's hold is written as it is)."""
-        rate, last, t_last = self._throttle_slew
         t = self._steps * self.dt_s
         if not self._throttle_held:
-            step = rate * (t - t_last)
+            last, step = self._throttle_last, self._throttle_rate * (t - self._throttle_t_s)
             u = last - step if u < last - step else (last + step if u > last + step else u)
-        self._throttle_slew = (rate, u, t)
+        self._throttle_last, self._throttle_t_s = u, t
         return u
 
     def _surfaces(self) -> dict:
@@ -229,7 +230,7 @@ class JSBSimPlant:
         while k < end:
             if k % every == 0:
                 self._lateral_step()
-                if not self._thrust_tracking and self._throttle_slew[1] != self._throttle_target:
+                if not self._thrust_tracking and self._throttle_last != self._throttle_target:
                     self._slew_step()
                 if self._wind_ref_ne is not None:
                     self._wind_step()
