@@ -95,8 +95,5 @@ SPEC = AircraftSpec(
     baseline=BaselineSpeeds(best_glide_kcas=80.0, max_glide_kcas=125.0, approach_kcas=68.0,
                              path_float_short_ft=-895.0),
     idle_glides=(IdleGlide(2.0, -5.20, 88.9), IdleGlide(-2.0, -5.23, 67.1)),
-    # the SOSM path law's touchdowns fell a mean 365 ft beyond its flare's aim (16 landings, 4,500 ft, sites 40 kft
-    # at 0/90/180 deg, freezes -2/-1/+1/+2 deg, calm and 10 kt; issue 20): its flare aims that much short
-    sosm_path_float_ft=365.0,
     start_tas_fps=220.1,
 )

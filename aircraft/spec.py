@@ -144,9 +144,6 @@ class AircraftSpec:
     flaps: tuple[FlapSetting, ...] = ()
     baseline: BaselineSpeeds | None = None
     idle_glides: tuple[IdleGlide, ...] = ()
-    #: the SOSM path law's float with the elevator frozen (ft beyond the flare path's touchdown point, measured):
-    #: its flare aims this far short (:class:`guidance.sosm_path.SOSMPathConfig` ``float_ft``)
-    sosm_path_float_ft: float = 0.0
     start_tas_fps: float = 220.1
     max_thrust_lbf: float = math.nan
     #: the sink rate (ft/s) the flare aims to touch down at (the baseline's and the SDRE's flare)

@@ -100,8 +100,12 @@ class SOSMController:
         self.omega = 0.0
         self.last: dict[str, float] = {}
 
-    def reset(self, sigma0: float) -> None:
-        self.diff.reset(sigma0)  # z_0 = σ(0), φ and its derivatives guessed 0
+    def reset(self, sigma0: float, phi0: float = 0.0) -> None:
+        """Start at σ(0) = ``sigma0`` with ω = 0 and the estimate of φ (z_1) = ``phi0``, its derivatives guessed 0.
+        A law taking over a control already applied, ũ_0, starts with ``phi0`` = −ũ_0 (σ̇ ≈ 0): its first ũ is then
+        ũ_0 less the κ1 term, the takeover without a step. (Not ω = ũ_0 as well: z_1 converges to σ̇ − ũ whatever
+        it starts from, so ũ = −z_1 + ω would then settle at twice ũ_0.)"""
+        self.diff.reset(sigma0, [phi0] if self.diff.n >= 1 else None)
         self.omega = 0.0
         self.last = {}
 

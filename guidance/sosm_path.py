@@ -1,7 +1,7 @@
 """Paper II's SOSM + HOSM on the throttle flying the 3-D path, the elevator frozen (issue 20).
 
 The elevator is stuck, the engine runs: thrust and the ailerons are all the law has. The flight has five phases
-(internal ``phase``: 0 recover, 0.5 settle, 1 path, 2 final, 3 flare).
+(internal ``phase``: 0 recover, 0.5 settle, 0.75 idle probe, 1 path, 2 final, 3 flare).
 
 1. ``recover``: the freeze transient (:class:`guidance.sosm_law.FreezeRecovery`: a pitch damper on the throttle,
    flaps while a nose-up freeze zooms).
@@ -10,8 +10,10 @@ The elevator is stuck, the engine runs: thrust and the ailerons are all the law 
    the frozen trim, learnt from the state alone (the law is never told the angle, :func:`learn_trim`): the true
    airspeed the surface trims at, V_trim (the mean), and the drag there from the energy balance
    Ė = V (T cos α − D) / W (Ė the slope of a line fitted to E = h + V²/2g, T the measured thrust):
-   D = mean(T cos α) − W Ė / mean(V). With the thrust measured whenever the throttle is closed, T_idle, the
-   idle glide is sin γ_idle = −(D − T_idle) / W: the steepest the throttle gives. A trim outside
+   D = mean(T cos α) − W Ė / mean(V). With the thrust measured where the throttle has been closed for
+   ``idle_settle_s`` (the engine's spool-down), T_idle, the idle glide is sin γ_idle = −(D − T_idle) / W: the
+   steepest the throttle gives; if the flight has not yet had that, an idle probe follows the settle (the
+   throttle closed, wings level, ``idle_settle_s`` + ``idle_probe_s``). A trim outside
    [``min_airspeed_kcas``, ``max_airspeed_kcas``] ends the flight here as a law failure, the reason stated (no
    trimmable landing: a jam in cruise holds the surface at the cruise trim, 135 KCAS on the c182).
 3. ``path``: the planner's path (:mod:`guidance.glide_path`: Dubins legs, dogleg, loops over the final's entry
@@ -22,7 +24,7 @@ The elevator is stuck, the engine runs: thrust and the ailerons are all the law 
    the idle glide) the same path is flown at the glide the energy affords, ``(E − E_key) / L``: thrust holds it.
    The navigator (:mod:`guidance.navigation`) replans when the energy leaves its band, and gives the L1 bank.
 4. The final: a straight line at the plan's glide from the key point (``h_key_ft``) shallowing into Paper II's
-   exponential flare (:class:`guidance.paths.FlarePath`, 100 ft, touchdown slope 0.015) at the aim point, over
+   exponential flare (:class:`guidance.paths.FlarePath`, 100 ft, touchdown slope 0.010) at the aim point, over
    the ground along the runway's centreline (the line's slope over the ground the air glide's in the wind along
    the runway); beyond the aim point the touchdown slope goes on below the ground.
 5. The flare (below ``flare_height_ft`` on that line): Paper II's own sliding variable on
@@ -99,18 +101,21 @@ class SOSMPathConfig:
     settle_thrust_lbf: float = 100.0  # the settle phase's thrust about which the damper works
     settle_kcas_std: float = 1.0  # the phugoid taken as damped when the window's airspeed spread is below this
     settle_max_s: float = 120.0
+    #: the idle's thrust is sampled only once the throttle has been closed this long (s): the engine's spool-down
+    #: (JSBSim c182 at 85 KCAS: 215 → 53 lbf in 2 s, 37 at 3.5 s; counted earlier, a 0.5 s closing read 108 lbf)
+    idle_settle_s: float = 3.5
+    idle_probe_s: float = 1.0  # the idle probe's sampling after that (module docstring, phase 2)
     phugoid_damping_fps: float = 100.0  # k_d: thrust −k_d m θ̇ (module docstring)
     speed_ref_tau_s: float = 30.0  # the reference speed's time constant (module docstring)
     #: the flare's law (module docstring): Paper II's height σ = ṡ + K1 s, ũ = V T / (W τ_flare)
-    flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.35, kappa2=0.03, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
+    flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.7, kappa2=0.15, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
                                        anti_windup=True)
     flare_tau_s: float = 3.0
     flare_height_ft: float = 100.0
-    touchdown_slope: float = 0.015
+    touchdown_slope: float = 0.010
     #: False with the engine out too: the lateral path (and the recovery's flaps) alone manage the glide; the path
     #: planned at the idle glide itself, nothing flares (the touchdown is the glide's, judged as it is)
     thrust: bool = True
-    float_ft: float = 0.0  # the flare's touchdown aimed this far short of the aim point (the aircraft's measured float)
     #: the recovery unloads a zoom by this bank (:class:`~guidance.sosm_law.FreezeRecovery`; None: it does not)
     unload_bank_deg: float | None = 35.0
     #: the law takes over at this time (s): the freeze's onset (a failure's time is known when it happens, its
@@ -129,7 +134,8 @@ class SOSMPathConfig:
         finite("learn_s", self.learn_s, lo=1.0)
         finite("flare_height_ft", self.flare_height_ft, lo=0.0, lo_open=True, hi=self.path.h_key_ft, hi_open=True)
         finite("touchdown_slope", self.touchdown_slope, lo=0.0, lo_open=True, hi=0.1)
-        finite("float_ft", self.float_ft, lo=-2000.0, hi=2000.0)
+        finite("idle_settle_s", self.idle_settle_s, lo=0.0)
+        finite("idle_probe_s", self.idle_probe_s, lo=0.0, lo_open=True)
 
 
 @dataclass(frozen=True)
@@ -199,9 +205,7 @@ def plan_frozen(c: SOSMPathConfig, V_fps: float, gamma_idle_deg: float, state, t
     ground = final_ground_factor(V_fps, wind_ne_fps, target.runway_heading_rad)
     h_key = c.path.h_key_ft
     d_key = final_length_ft(h_key, tan_s / ground, c.flare_height_ft, c.touchdown_slope)
-    # (the flare's touchdown aimed float_ft short of the aim point: the float measured beyond it)
-    d_key += c.float_ft
-    final = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=-c.float_ft, flare_height_ft=c.flare_height_ft,
+    final = FlarePath(h0_ft=h_key, x0_ft=-d_key, x_f_ft=0.0, flare_height_ft=c.flare_height_ft,
                       touchdown_slope=c.touchdown_slope)
     E_trim = V_fps * V_fps / (2.0 * g)
     rec = gp.glide_record(V_fps=V_fps, bank_deg=turn_sizing_bank_deg(c.path.bank_plan_deg, c.speed_margin),
@@ -259,16 +263,14 @@ class SOSMPathLaw:
         self.trim, self._final_path, self.first_plan = None, None, {}
         self._updates = self._saturated = self._replans_seen = self._powered_plans = 0
         self._tv_throttle, self._last_throttle = 0.0, None  # (the throttle's travel from the path's start)
-        self._idle_sum, self._idle_n = 0.0, 0
+        self._idle_sum, self._idle_n, self._closed_since = 0.0, 0, None
         self.events.clear()
         self._internals = {}
 
     def update(self, t_s: float, state: AircraftState) -> Command:
         if not state.is_finite():
             raise LawFailure(f"non-finite aircraft state at t = {t_s:.2f} s")
-        if state.throttle_norm <= 0.001:  # the idle's thrust, where the throttle is closed
-            self._idle_sum += state.thrust_lbf * math.cos(state.alpha_rad)
-            self._idle_n += 1
+        self._sample_idle(t_s, state)
         if self._phase == "wait":
             if t_s < self.config.engage_s:
                 self._internals = {"phase": -1.0}
@@ -285,7 +287,25 @@ class SOSMPathLaw:
             return cmd
         if self._phase == "settle":
             return self._settle(t_s, state)
+        if self._phase == "probe":
+            return self._probe(t_s, state)
         return self._fly(t_s, state)
+
+    def _sample_idle(self, t_s: float, s: AircraftState) -> None:
+        """The idle's thrust along the path, sampled where the throttle has been closed ``idle_settle_s``."""
+        if s.throttle_norm > 0.001:
+            self._closed_since = None
+            return
+        if self._closed_since is None:
+            self._closed_since = t_s
+        if t_s - self._closed_since >= self.config.idle_settle_s:
+            self._idle_sum += s.thrust_lbf * math.cos(s.alpha_rad)
+            self._idle_n += 1
+
+    @property
+    def _flaps_deg(self) -> float | None:
+        """After the recovery: flaps up if it used them (else the flaps are left alone)."""
+        return 0.0 if self._recovery.flaps_used else None
 
     def _phugoid_damper_lbf(self, s: AircraftState) -> float:
         """The thrust that damps the phugoid: −k_d m θ̇ (θ̇ = q cos φ − r sin φ; power when the path turns down)."""
@@ -300,11 +320,25 @@ class SOSMPathLaw:
         w = self._window
         if len(w) == w.maxlen:
             if float(np.std([x[4] for x in w])) < c.settle_kcas_std or t_s - self._t_settle >= c.settle_max_s:
+                if c.thrust and self._idle_n < self.rate_hz * c.idle_probe_s:  # (idle not sampled: probe it)
+                    self._phase, self._t_probe = "probe", t_s
+                    return self._probe(t_s, state)
                 self._start_path(state)
                 return self._fly(t_s, state)
         T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0) if c.thrust else None
         self._internals = {"phase": 0.5, "thrust_cmd_lbf": math.nan if T is None else T}
-        return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=0.0 if self._recovery.flaps_used else None)
+        return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=self._flaps_deg)
+
+    def _probe(self, t_s: float, state: AircraftState) -> Command:
+        """The idle probe (after the settle, if the throttle has not yet been closed long enough to sample the
+        idle): the throttle closed, wings level, until ``idle_probe_s`` of samples (at most 3 × their time)."""
+        c = self.config
+        if self._idle_n >= self.rate_hz * c.idle_probe_s or t_s - self._t_probe >= 3.0 * (c.idle_settle_s
+                                                                                          + c.idle_probe_s):
+            self._start_path(state)
+            return self._fly(t_s, state)
+        self._internals = {"phase": 0.75, "thrust_cmd_lbf": 0.0}
+        return Command(thrust_lbf=0.0, bank_deg=0.0, flaps_deg=self._flaps_deg)
 
     def _learn_sample(self, s: AircraftState) -> None:
         V = s.airspeed_tas_fps
@@ -344,9 +378,8 @@ class SOSMPathLaw:
         self._phase = "path"
         self._replans_seen = int(self.nav.nav.replans)
         self._sigma_last = None
-        self._flaring = False
+        self._flaring = self._flare_takeover = False
         self._V_ref = V
-        self._core.reset(0.0)
 
     def _note_touchdown(self, t_s: float, tr: LearntTrim, alpha_rad: float) -> None:
         """The law's notes on the touchdown the learnt trim allows (``events``): with the engine out too, the
@@ -359,8 +392,8 @@ class SOSMPathLaw:
             self.events.append((t_s, f"engine out and elevator frozen: no flare; the touchdown comes at the "
                                      f"glide's sink ({tr.V_tas_fps * math.sin(gamma_td):.0f} ft/s in the glide) at "
                                      f"{tr.kcas:.0f} KCAS"))
-        # (the prediction is the window's α: with the flare's power the c182's was 0.4 deg higher, +1.8 predicted,
-        # +2.2 flown; a margin of TOUCHDOWN_PITCH_MARGIN_DEG keeps that from a false note)
+        # (the prediction is the window's α: with the flare's power the c182's is higher, ≈ +1.9 predicted at +2°,
+        # +2.0…+2.3 flown; a margin of TOUCHDOWN_PITCH_MARGIN_DEG keeps that from a false note)
         if c.mains_first_pitch_deg is not None and theta_td + TOUCHDOWN_PITCH_MARGIN_DEG < c.mains_first_pitch_deg:
             self.events.append((t_s, f"the frozen trim touches down at about {theta_td:+.1f} deg of pitch "
                                      f"(alpha {math.degrees(alpha_rad):.1f} deg), below the "
@@ -381,7 +414,7 @@ class SOSMPathLaw:
             bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
             self._internals = {"phase": 1.0 + float(nv.final), "bank_cmd_deg": bank, "along_ft": float(nv.along_ft),
                                "cross_ft": float(nv.cross_ft), "energy_to_go_ft": float(nv.energy_to_go_ft)}
-            return Command(bank_deg=bank, flaps_deg=0.0 if self._recovery.flaps_used else None)
+            return Command(bank_deg=bank, flaps_deg=self._flaps_deg)
         E = float(nv.energy_ft)
         V, W = s.airspeed_tas_fps, s.mass_slug * G0_FPS2
         # what the engine can give now: the measured thrust bounds the request where the throttle is at a stop
@@ -395,9 +428,7 @@ class SOSMPathLaw:
             x_f = self._final_path.x_f_ft
             h_c = pt.h_ft - c.touchdown_slope * max(along - x_f, 0.0)
             if not self._flaring and h_c <= c.flare_height_ft:
-                self._flaring = True  # the flare's law takes over from the thrust now applied
-                self._flare_core.reset(0.0)
-                self._flare_core.omega = V * s.thrust_lbf / (W * c.flare_tau_s)
+                self._flaring = self._flare_takeover = True  # (its law takes over the thrust applied: below)
         else:
             h_c = float(p.E_key_ft) - self._E_trim_ft + float(nv.energy_to_go_ft)
         if self._flaring:
@@ -405,16 +436,21 @@ class SOSMPathLaw:
             sink_c = -(pt.dh_dx if along < x_f else -c.touchdown_slope) * s.ground_speed_fps
             sigma = (-s.sink_rate_fps + sink_c) + c.flare_gains.K1 * (s.wheel_height_ft - h_c)  # eq. (35)
             core = self._flare_core
+            if self._flare_takeover:  # (the flare's first step: taking over the thrust applied, SOSMController.reset)
+                core.reset(sigma, phi0=-b * s.thrust_lbf)
+                self._flare_takeover = False
             E_c = math.nan
         else:
             # the reference speed: the airspeed's slow mean (the frozen trim's speed moves a little with the power)
             self._V_ref += (s.airspeed_tas_fps - self._V_ref) * min(1.0, 1.0 / (self.rate_hz * c.speed_ref_tau_s))
             E_c = h_c + self._V_ref ** 2 / (2.0 * G0_FPS2)
             sigma = E - E_c
-            if self._sigma_last is not None and abs(sigma - self._sigma_last) > 5.0:
+            b = V * math.cos(s.alpha_rad) / W
+            if self._sigma_last is None:  # (the path's first step: taking over the settle's thrust)
+                self._core.reset(sigma, phi0=-b * s.thrust_lbf)
+            elif abs(sigma - self._sigma_last) > 5.0:
                 self._core.shift(sigma - self._sigma_last)  # a replan or the final's start moved the reference
             self._sigma_last = sigma
-            b = V * math.cos(s.alpha_rad) / W
             core = self._core
         try:
             T = core.update_affine(sigma, b, T_lo - T_damp, T_hi - T_damp, u_applied=b * s.thrust_lbf)
@@ -434,7 +470,7 @@ class SOSMPathLaw:
                            "energy_cmd_ft": E_c, "altitude_cmd_ft": h_c, "bank_cmd_deg": bank,
                            "along_ft": float(nv.along_ft), "cross_ft": float(nv.cross_ft),
                            "wind_n_fps": float(nv.wn_fps), "wind_e_fps": float(nv.we_fps)}
-        return Command(thrust_lbf=T, bank_deg=bank, flaps_deg=0.0 if self._recovery.flaps_used else None)
+        return Command(thrust_lbf=T, bank_deg=bank, flaps_deg=self._flaps_deg)
 
     def internals(self) -> dict[str, float]:
         return dict(self._internals)

@@ -139,8 +139,7 @@ def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     b = spec.baseline
     limits = {} if b is None else {"max_airspeed_kcas": 1.5 * b.approach_kcas}  # (c182 102, c172p 90 KCAS)
     # with the engine out too: the lateral path alone manages the glide, nothing flares (SOSMPathConfig.thrust)
-    return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, float_ft=spec.sosm_path_float_ft,
-                                      thrust=not scenario.holds("throttle"),
+    return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, thrust=not scenario.holds("throttle"),
                                       mains_first_pitch_deg=spec.gear.mains_first_pitch_deg,
                                       engage_s=stuck.onset_s, **limits))
 

@@ -181,9 +181,9 @@ def test_the_frozen_elevator_footprint_is_the_idle_glide_and_power_beyond():
     plant.close()
     gamma, kcas = base.spec.idle_glide(2.0)
     V = kcas * KT_TO_FPS / math.sqrt(state.density_slug_ft3 / RHO0_SLUG_FT3)
-    c = SOSMPathConfig(float_ft=base.spec.sosm_path_float_ft)
+    c = SOSMPathConfig()
     tan_s = math.tan(math.radians(-gamma)) / (1.0 + c.glide_margin)
-    d_key = final_length_ft(c.path.h_key_ft, tan_s, c.flare_height_ft, c.touchdown_slope) + c.float_ft
+    d_key = final_length_ft(c.path.h_key_ft, tan_s, c.flare_height_ft, c.touchdown_slope)
     E0 = state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * G0_FPS2)
     E_key = c.path.h_key_ft + V * V / (2.0 * G0_FPS2)
     expected = -math.degrees(math.atan(0.999 * (E0 - E_key) / (far.distance_ft - d_key - state.downrange_ft)))

@@ -108,7 +108,7 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     assert abs(td.along_error_ft) <= 300.0
     st = r.law_stats
     gamma, kcas = aircraft_spec("c182").idle_glide(2.0)
-    assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.3)
+    assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.1)  # (measured −5.17; −5.06 with the spool-down)
     assert st["trim_kcas"] == pytest.approx(kcas, abs=4.0)
     assert st["first_plan_dogleg_ft"] > 0.0 or st["first_plan_loops"] > 0  # the path is longer than the glide
     assert not [text for _t, text in r.events if text.startswith("law: ")]  # nothing to warn of
@@ -139,8 +139,7 @@ CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100
 @pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", CASES)
 def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
     """The six cases of Paper II on JSBSim c182 (issue 20's bounds): landed mains first at ≤ 3 ft/s, within 300 ft
-    along and 25 ft across (measured: 1.25–1.39 ft/s, −50…+189 ft, ≤ 7.8 ft; the float correction was measured on
-    other sites, 40 kft from 4,500 ft)."""
+    along and 25 ft across (measured: 1.82–1.89 ft/s, −18…+71 ft, ≤ 8.2 ft)."""
     td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and abs(td.cross_error_ft) <= 25.0
@@ -153,10 +152,28 @@ def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
 def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
     """Issue 20's matrix, the part it meets: the c182 frozen at −2…+2° from the papers' cruise start, 4,500 ft, a
     runway 25 or 60 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank
-    ≤ 45° (measured: 24 of 24, −202…+100 ft). (The c172p's and the holds' rows fail: docs/notes/issue-20.md.)"""
+    ≤ 45° (measured: 24 of 24, 0.81–1.99 ft/s, −48…+178 ft). (The c172p's rows and the holds in the papers'
+    cruise fail: docs/notes/issue-20.md.)"""
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
                               site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=220.1))
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("onset_s", [30, 120])
+@pytest.mark.parametrize("bearing_deg", [0.0, 90.0, 180.0])
+@pytest.mark.parametrize("wind_kt", [0.0, 10.0])
+def test_c182_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
+    """Issue 20's holds where the jam leaves a landable trim: level flight at 150 ft/s (84 KCAS, power on), the
+    surface frozen where it is 30 or 120 s later (+2.0°: the law is not told), a runway 40 kft away all round,
+    calm and 10 kt from the north (measured: 12 of 12, 1.46–2.26 ft/s, −37…+62 ft, bank ≤ 34.6°)."""
+    r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
+                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=150.0,
+                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
     td = r.touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
@@ -204,7 +221,7 @@ def test_mains_first_pitch_is_the_line_through_the_jsbsim_gear(aircraft):
 
 
 def test_a_trim_that_lands_nose_first_is_stated_and_flown():
-    """The c172p frozen at +1° trims at ≈ 80 KCAS with α ≈ 2.6°: on the flare's last slope that is ≈ +1.8° of
+    """The c172p frozen at +1° trims at ≈ 80 KCAS with α ≈ 2.6°: on the flare's last slope that is ≈ +2.0° of
     pitch, below the 3.5° its gear needs for the mains to touch first. The law says so before the path and flies
     it (the judge's outcome stands: nose first)."""
     r = run_scenario(Scenario(aircraft="c172p", impairments=("elevator-stuck:1",), controller="sosm",
@@ -224,3 +241,61 @@ def test_a_runway_beyond_the_frozen_glide_with_the_engine_out_is_stated_before_t
     notes = [text for _t, text in r.events if text.startswith("law: ")]
     assert any("beyond the frozen glide" in text for text in notes), notes
     assert not r.touchdown.on_runway
+
+
+def test_affine_sosm_takes_over_an_applied_control_without_a_step():
+    # σ̇ = φ + b v, φ = −3 ft/s, b = 0.06: 50 lbf holds σ at 0. A law reset with φ̂ = −b·50 (SOSMController.reset's
+    # takeover) starts at 50 lbf and stays there; started with φ̂ = 0 it would drop the thrust to 0 and σ would sink
+    # (and with ω = b·50 as well, the old flare's start, it would settle at twice 50 lbf for a while, σ climbing)
+    dt, phi, b = 1.0 / 60.0, -3.0, 0.06
+    core = SOSMController(SOSM_PATH_GAINS, dt)
+    core.reset(0.0, phi0=-b * 50.0)
+    sigma, vs = 0.0, []
+    for _ in range(int(60 / dt)):
+        v = core.update_affine(sigma, b, 0.0, 400.0, u_applied=b * (vs[-1] if vs else 50.0))
+        vs.append(v)
+        sigma += dt * (phi + b * v)
+    assert vs[0] == pytest.approx(50.0, abs=0.5)
+    assert max(abs(x - 50.0) for x in vs) < 5.0 and abs(sigma) < 0.5
+
+
+def _idle_thrust_lbf(spec_name, altitude_ft, kcas, gamma_deg, elevator_deg):
+    """The idle's thrust measured apart on raw JSBSim: started at ``kcas`` on the glide ``gamma_deg`` with the
+    elevator held at ``elevator_deg`` (pitch trim zeroed), the throttle closed for 8 s (the speed checked kept)."""
+    import jsbsim
+
+    from aircraft.jsbsim.aero_scale import model_file
+
+    model = aircraft_spec(spec_name).jsbsim_model
+    fdm = jsbsim.FGFDMExec(str(model_file(model).parents[2]))
+    fdm.set_debug_level(0)
+    fdm.load_model(model)
+    fdm["ic/h-sl-ft"], fdm["ic/vc-kts"], fdm["ic/gamma-deg"] = altitude_ft, kcas, gamma_deg
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm["fcs/mixture-cmd-norm"], fdm["fcs/throttle-cmd-norm"] = 1.0, 0.0
+    fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+    fdm["fcs/elevator-cmd-norm"] = elevator_deg / (23.0 if elevator_deg >= 0.0 else 28.0)  # (c182: −28…+23°)
+    for _ in range(int(8.0 / fdm.get_delta_t())):
+        fdm.run()
+    assert fdm["fcs/elevator-pos-deg"] == pytest.approx(elevator_deg, abs=0.05)
+    assert fdm["velocities/vc-kts"] == pytest.approx(kcas, abs=3.0)
+    return fdm["propulsion/engine/thrust-lbs"]
+
+
+def test_a_hold_in_slow_flight_probes_the_idle_it_never_had():
+    """``elevator-stuck:hold@30`` in level flight at 150 ft/s: the recovery closes the throttle for half a second
+    only (the thrust still 85–134 lbf, spooling down: counted, it read 108 lbf of idle), so the law probes the idle
+    after the settle. The idle it learns against JSBSim's idle thrust at the learnt trim speed, measured apart."""
+    r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:hold@30",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, downrange_ft=40_000.0, airspeed_fps=150.0,
+                              t_max_s=140.0))
+    st = r.law_stats
+    H = r.history
+    assert (H["law_phase"] == 0.75).any()  # the probe flown
+    probe_t = H["time_s"][H["law_phase"] == 0.75]
+    h_ft = float(np.mean(H["altitude_agl_ft"][H["law_phase"] == 0.75]))  # (the field at sea level)
+    elevator_deg = float(np.mean(H["elevator_deg"][H["law_phase"] == 0.75]))  # (where the hold froze it)
+    reference = _idle_thrust_lbf("c182", h_ft, st["trim_kcas"], st["trim_gamma_idle_deg"], elevator_deg)
+    assert probe_t[-1] - probe_t[0] >= 4.0
+    assert st["trim_idle_thrust_lbf"] == pytest.approx(reference, abs=6.0)
