@@ -1,7 +1,8 @@
 """Paper II's SOSM + HOSM on the throttle flying the 3-D path, the elevator frozen (issue 20).
 
 The elevator is stuck, the engine runs: thrust and the ailerons are all the law has. The flight has five phases
-(internal ``phase``: 0 recover, 0.5 settle, 0.75 idle probe, 1 path, 2 final, 3 flare).
+(internal ``frozen_phase``, :data:`PHASES`: −1 waiting for the freeze, 0 recover, 1 settle, 2 idle probe, 3 path,
+4 final, 5 flare).
 
 1. ``recover``: the freeze transient (:class:`guidance.sosm_law.FreezeRecovery`: a pitch damper on the throttle,
    flaps while a nose-up freeze zooms).
@@ -79,6 +80,11 @@ from guidance.sosm_law import FreezeRecovery, SOSMLawConfig
 #: its bound L_h on φ's sixth derivative (ft/s⁷); K1 is unused (the energy error is σ itself)
 SOSM_PATH_GAINS = SOSMGains(K1=1.0, kappa1=0.3, kappa2=0.01, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5, anti_windup=True)
 
+
+#: the law's phases (its internal ``frozen_phase``; the figure's bands)
+WAIT, RECOVER, SETTLE, PROBE, PATH, FINAL, FLARE = range(-1, 6)
+PHASES = {WAIT: "wait", RECOVER: "recovery", SETTLE: "settle", PROBE: "idle probe", PATH: "path", FINAL: "final",
+          FLARE: "flare"}
 
 #: how far below the mains-first pitch the predicted touchdown attitude must be for the law's nose-first note (deg)
 TOUCHDOWN_PITCH_MARGIN_DEG = 0.5
@@ -273,7 +279,7 @@ class SOSMPathLaw:
         self._sample_idle(t_s, state)
         if self._phase == "wait":
             if t_s < self.config.engage_s:
-                self._internals = {"phase": -1.0}
+                self._internals = {"frozen_phase": float(WAIT)}
                 return Command()
             self._phase = "recover"
             self._recovery.reset(state)
@@ -281,7 +287,7 @@ class SOSMPathLaw:
             cmd, done = self._recovery.step(t_s, state)
             if not self.config.thrust:  # (no throttle to command: the flaps and the bank alone)
                 cmd = Command(flaps_deg=cmd.flaps_deg, bank_deg=cmd.bank_deg)
-            self._internals = dict(self._recovery.internals, phase=0.0)
+            self._internals = dict(self._recovery.internals, frozen_phase=float(RECOVER))
             if done:
                 self._phase, self._t_settle = "settle", t_s
             return cmd
@@ -326,7 +332,7 @@ class SOSMPathLaw:
                 self._start_path(state)
                 return self._fly(t_s, state)
         T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0) if c.thrust else None
-        self._internals = {"phase": 0.5, "thrust_cmd_lbf": math.nan if T is None else T}
+        self._internals = {"frozen_phase": float(SETTLE), "thrust_cmd_lbf": math.nan if T is None else T}
         return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=self._flaps_deg)
 
     def _probe(self, t_s: float, state: AircraftState) -> Command:
@@ -337,7 +343,7 @@ class SOSMPathLaw:
                                                                                           + c.idle_probe_s):
             self._start_path(state)
             return self._fly(t_s, state)
-        self._internals = {"phase": 0.75, "thrust_cmd_lbf": 0.0}
+        self._internals = {"frozen_phase": float(PROBE), "thrust_cmd_lbf": 0.0}
         return Command(thrust_lbf=0.0, bank_deg=0.0, flaps_deg=self._flaps_deg)
 
     def _learn_sample(self, s: AircraftState) -> None:
@@ -412,7 +418,7 @@ class SOSMPathLaw:
                 nv.status = p.status
         if not c.thrust:  # the lateral path alone (SOSMPathConfig.thrust)
             bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
-            self._internals = {"phase": 1.0 + float(nv.final), "bank_cmd_deg": bank, "along_ft": float(nv.along_ft),
+            self._internals = {"frozen_phase": float(PATH + int(nv.final)), "bank_cmd_deg": bank, "along_ft": float(nv.along_ft),
                                "cross_ft": float(nv.cross_ft), "energy_to_go_ft": float(nv.energy_to_go_ft)}
             return Command(bank_deg=bank, flaps_deg=self._flaps_deg)
         E = float(nv.energy_ft)
@@ -464,7 +470,7 @@ class SOSMPathLaw:
         self._last_throttle = s.throttle_norm
         bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
         core = core.last
-        self._internals = {"phase": 1.0 + float(nv.final) + float(self._flaring), "sigma": sigma,
+        self._internals = {"frozen_phase": float(PATH + int(nv.final) + int(self._flaring)), "sigma": sigma,
                            "omega": core["omega"],
                            "phi_hat": core["phi_hat"], "u_tilde": core["u_tilde"], "thrust_cmd_lbf": T,
                            "energy_cmd_ft": E_c, "altitude_cmd_ft": h_c, "bank_cmd_deg": bank,

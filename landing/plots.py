@@ -5,7 +5,9 @@ and the phases it flew, so a figure says why the aircraft does what it does. It 
 law's statistics hold, for any law:
 
 - the phases, from the law's own column: the SDRE law's ``law_phase`` (0 glide, 1 final, 2 flare), the
-  baseline's ``law_flaring`` (glide, flare), the SOSM's ``law_phase_recover`` (recovery, then the path): bands on
+  baseline's ``law_flaring`` (glide, flare), the SOSM's ``law_phase_recover`` (recovery, then the path), the SOSM
+  path law's ``law_frozen_phase`` (:data:`guidance.sosm_path.PHASES`: recovery, settle, idle probe, path, final,
+  flare): bands on
   every panel, and on the path panels a line where each phase starts, with the airspeed and height there;
 - the flap surface (``flaps_deg``) with the controls;
 - the plan: the SDRE law's key point and flare gate (``plan_*`` statistics: downrange, height, energy), the final
@@ -23,13 +25,17 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
-#: a law's phase column -> its values' names (the first column present is the law's)
-PHASE_COLUMNS: dict[str, dict[int, str]] = {
+#: a law's phase column -> its values' names (the first column present is the law's); "sosm_path": the SOSM
+#: path law's own (guidance.sosm_path.PHASES, imported when a history has the column: that module imports the
+#: planner's compiled kernels), before its recovery's law_phase_recover
+PHASE_COLUMNS: dict[str, dict[int, str] | str] = {
+    "law_frozen_phase": "sosm_path",
     "law_phase": {0: "glide", 1: "final", 2: "flare"},  # guidance.sdre_path
     "law_flaring": {0: "glide", 1: "flare"},  # guidance.baseline
     "law_phase_recover": {1: "recovery", 0: "path"},  # guidance.sosm_law
 }
-PHASE_COLORS = {"glide": "#4c72b0", "final": "#55a868", "flare": "#c44e52", "recovery": "#8172b2", "path": "#4c72b0"}
+PHASE_COLORS = {"glide": "#4c72b0", "final": "#55a868", "flare": "#c44e52", "recovery": "#8172b2", "path": "#4c72b0",
+                "settle": "#937860", "idle probe": "#da8bc3", "wait": "#8c8c8c"}
 #: the approach panel starts where the main wheels last came below this height (ft AGL), or the planned key
 #: point's height with a margin, whichever is higher
 APPROACH_HEIGHT_FT = 500.0
@@ -50,6 +56,8 @@ def law_phases(history: dict[str, np.ndarray]) -> list[Phase]:
     for column, names in PHASE_COLUMNS.items():
         if column not in history:
             continue
+        if names == "sosm_path":
+            from guidance.sosm_path import PHASES as names
         v = np.asarray(history[column], dtype=float)
         if not np.isfinite(v).any():
             return []

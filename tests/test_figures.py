@@ -161,6 +161,19 @@ def test_landing_figure_of_the_baseline_law_draws_its_own_plan_and_phases():
     assert any(t.get_text().startswith("flare: ") for t in axes["height AGL (ft)|downrange (ft)"].texts)
 
 
+def test_the_sosm_path_laws_phases_are_named_from_its_own_column():
+    """The SOSM path law's ``law_frozen_phase`` (guidance.sosm_path.PHASES) wins over its recovery's
+    ``law_phase_recover``: each phase by its name, the spans where the codes change."""
+    from guidance.sosm_path import FINAL, FLARE, PATH, PROBE, RECOVER, SETTLE
+    from landing.plots import law_phases
+
+    codes = [RECOVER] * 5 + [SETTLE] * 4 + [PROBE] * 3 + [PATH] * 6 + [FINAL] * 2 + [FLARE] * 2
+    h = {"law_frozen_phase": np.array(codes, float), "law_phase_recover": np.array([1.0] * 5 + [np.nan] * 17)}
+    assert [(p.name, p.i0, p.i1) for p in law_phases(h)] == [
+        ("recovery", 0, 5), ("settle", 5, 9), ("idle probe", 9, 12), ("path", 12, 18), ("final", 18, 20),
+        ("flare", 20, 22)]
+
+
 def test_landing_figure_of_an_sosm_like_history_with_a_recovery_first():
     """The SOSM law records its recovery (law_phase_recover 1) and then the commanded height of its path
     (law_altitude_cmd_ft, NaN during the recovery): both drawn, the layout intact."""

@@ -13,7 +13,7 @@ import pytest
 from aircraft.registry import spec as aircraft_spec
 from guidance.paths import FlarePath
 from guidance.sosm import SOSMController
-from guidance.sosm_path import SOSM_PATH_GAINS, final_length_ft, learn_trim
+from guidance.sosm_path import PATH, PROBE, SOSM_PATH_GAINS, final_length_ft, learn_trim
 from landing.run import run_scenario
 from landing.scenario import Scenario
 
@@ -121,12 +121,12 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     count = np.concatenate([[0], np.cumsum(rolled)])
     steady = np.zeros(t.size, bool)
     steady[n:] = count[n + 1:] - count[1:-n] == 0
-    steady &= H["law_phase"] == 1.0
+    steady &= H["law_frozen_phase"] == PATH
     minutes = steady.sum() * dt / 60.0
     tv = np.abs(np.diff(thr))[steady[1:] & steady[:-1]].sum()
     assert minutes > 1.0 and tv / minutes < 0.5
     # the law's own count of the throttle's travel over the path, the final and the flare, against the history's
-    flown = H["law_phase"] >= 1.0
+    flown = H["law_frozen_phase"] >= PATH
     travel = np.abs(np.diff(thr[flown])).sum() / ((flown.sum() - 1) * dt / 60.0)
     assert st["throttle_travel_per_min"] == pytest.approx(travel, rel=0.05)
 
@@ -292,10 +292,10 @@ def test_a_hold_in_slow_flight_probes_the_idle_it_never_had():
                               t_max_s=140.0))
     st = r.law_stats
     H = r.history
-    assert (H["law_phase"] == 0.75).any()  # the probe flown
-    probe_t = H["time_s"][H["law_phase"] == 0.75]
-    h_ft = float(np.mean(H["altitude_agl_ft"][H["law_phase"] == 0.75]))  # (the field at sea level)
-    elevator_deg = float(np.mean(H["elevator_deg"][H["law_phase"] == 0.75]))  # (where the hold froze it)
+    assert (H["law_frozen_phase"] == PROBE).any()  # the probe flown
+    probe_t = H["time_s"][H["law_frozen_phase"] == PROBE]
+    h_ft = float(np.mean(H["altitude_agl_ft"][H["law_frozen_phase"] == PROBE]))  # (the field at sea level)
+    elevator_deg = float(np.mean(H["elevator_deg"][H["law_frozen_phase"] == PROBE]))  # (where the hold froze it)
     reference = _idle_thrust_lbf("c182", h_ft, st["trim_kcas"], st["trim_gamma_idle_deg"], elevator_deg)
     assert probe_t[-1] - probe_t[0] >= 4.0
     assert st["trim_idle_thrust_lbf"] == pytest.approx(reference, abs=6.0)
