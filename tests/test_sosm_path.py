@@ -192,7 +192,7 @@ def test_a_jam_in_cruise_is_refused_in_flight_as_no_trimmable_landing():
 def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
     """Both at once: no throttle is commanded (none refused), the lateral path alone spends the height at the
     zero-thrust glide it learns, the site is reached on the centreline, and the touchdown is judged as it is (no
-    flare is possible: measured, nose first at 93 KCAS and 11.7 ft/s, 1.7 kft short)."""
+    flare is possible: measured, nose first at 93 KCAS and 11.1 ft/s, 1.6 kft short)."""
     r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:2", "engine-out"), controller="sosm",
                               guidance="path", altitude_ft=4500.0, downrange_ft=40_000.0))
     td = r.touchdown
