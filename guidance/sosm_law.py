@@ -125,12 +125,10 @@ class SOSMLaw:
         self._phase = "recover" if c.recovery else "sosm"
         self._recovery = FreezeRecovery(c)
         self._recovery.reset(state)
-        self._flaps_used = c.recovery and self._recovery.flaps_used
 
     def _recover(self, t_s: float, state: AircraftState) -> Command:
         """The freeze transient (:class:`FreezeRecovery`); then SOSM on a path from where it is."""
         cmd, done = self._recovery.step(t_s, state)
-        self._flaps_used = self._recovery.flaps_used
         if done:
             self._phase = "sosm"
             self.reset_path(state)
@@ -186,7 +184,8 @@ class SOSMLaw:
         hc = self._path.at(state.downrange_ft).h_ft
         self._internals = {**self._core.last, "s_ft": self._s, "altitude_cmd_ft": hc,
                            "thrust_cmd_lbf": thrust, "phase_recover": 0.0}
-        return Command(thrust_lbf=thrust, flaps_deg=0.0 if self._flaps_used else None)
+        # (flaps up after a recovery that used them; the design model has no recovery and no flaps to command)
+        return Command(thrust_lbf=thrust, flaps_deg=0.0 if self.config.recovery and self._recovery.flaps_used else None)
 
     def internals(self) -> dict[str, float]:
         return dict(self._internals)

@@ -418,8 +418,9 @@ class SOSMPathLaw:
                 nv.status = p.status
         if not c.thrust:  # the lateral path alone (SOSMPathConfig.thrust)
             bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
-            self._internals = {"frozen_phase": float(PATH + int(nv.final)), "bank_cmd_deg": bank, "along_ft": float(nv.along_ft),
-                               "cross_ft": float(nv.cross_ft), "energy_to_go_ft": float(nv.energy_to_go_ft)}
+            self._internals = {"frozen_phase": float(PATH + int(nv.final)), "bank_cmd_deg": bank,
+                               "along_ft": float(nv.along_ft), "cross_ft": float(nv.cross_ft),
+                               "energy_to_go_ft": float(nv.energy_to_go_ft)}
             return Command(bank_deg=bank, flaps_deg=self._flaps_deg)
         E = float(nv.energy_ft)
         V, W = s.airspeed_tas_fps, s.mass_slug * G0_FPS2

@@ -259,28 +259,37 @@ def test_affine_sosm_takes_over_an_applied_control_without_a_step():
     assert max(abs(x - 50.0) for x in vs) < 5.0 and abs(sigma) < 0.5
 
 
-def _idle_thrust_lbf(spec_name, altitude_ft, kcas, gamma_deg, elevator_deg):
-    """The idle's thrust measured apart on raw JSBSim: started at ``kcas`` on the glide ``gamma_deg`` with the
-    elevator held at ``elevator_deg`` (pitch trim zeroed), the throttle closed for 8 s (the speed checked kept)."""
+def _idle_thrust_lbf(spec_name, altitude_ft, tas_fps, gamma_deg, alpha_deg, elevator_deg):
+    """The idle's thrust measured apart on raw JSBSim (through the property catalogue): started at ``tas_fps`` on
+    the glide ``gamma_deg`` at ``alpha_deg`` with the elevator held at ``elevator_deg`` (pitch trim zeroed), the
+    engine running, the throttle closed for 8 s; the surface and the speed read back (the speed must be kept)."""
     import jsbsim
 
-    from aircraft.jsbsim.aero_scale import model_file
+    from aircraft.jsbsim import properties as P
+    from aircraft.jsbsim.aero_scale import jsbsim_root
 
-    model = aircraft_spec(spec_name).jsbsim_model
-    fdm = jsbsim.FGFDMExec(str(model_file(model).parents[2]))
+    spec = aircraft_spec(spec_name)
+    fdm = jsbsim.FGFDMExec(str(jsbsim_root()))
     fdm.set_debug_level(0)
-    fdm.load_model(model)
-    fdm["ic/h-sl-ft"], fdm["ic/vc-kts"], fdm["ic/gamma-deg"] = altitude_ft, kcas, gamma_deg
+    fdm.load_model(spec.jsbsim_model)
+    io = P.PropertyIO(fdm, spec.jsbsim_model)
+    io.set(P.IC_H_AGL_FT, altitude_ft)  # (the terrain at sea level, as in the flight)
+    io.set(P.IC_VT_FPS, tas_fps)
+    io.set(P.IC_GAMMA_DEG, gamma_deg)
+    io.set(P.IC_ALPHA_DEG, alpha_deg)
     fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm["fcs/mixture-cmd-norm"], fdm["fcs/throttle-cmd-norm"] = 1.0, 0.0
-    fdm["fcs/pitch-trim-cmd-norm"] = 0.0
-    fdm["fcs/elevator-cmd-norm"] = elevator_deg / (23.0 if elevator_deg >= 0.0 else 28.0)  # (c182: −28…+23°)
+    fdm.get_propulsion().init_running(-1)
+    io.set(P.MAGNETO_CMD, 3)
+    io.set(P.MIXTURE_CMD_NORM, 1.0)
+    io.set(P.THROTTLE_CMD_NORM, 0.0)
+    io.set(P.PITCH_TRIM_CMD_NORM, 0.0)
+    lo, hi = spec.controls.elevator_deg  # (the FCS maps the command's ±1 onto the surface's stops)
+    io.set(P.ELEVATOR_CMD_NORM, elevator_deg / hi if elevator_deg >= 0.0 else -elevator_deg / lo)
     for _ in range(int(8.0 / fdm.get_delta_t())):
         fdm.run()
-    assert fdm["fcs/elevator-pos-deg"] == pytest.approx(elevator_deg, abs=0.05)
-    assert fdm["velocities/vc-kts"] == pytest.approx(kcas, abs=3.0)
-    return fdm["propulsion/engine/thrust-lbs"]
+    assert io.get(P.ELEVATOR_POS_DEG) == pytest.approx(elevator_deg, abs=0.05)
+    assert io.get(P.VTRUE_FPS) == pytest.approx(tas_fps, abs=5.0)
+    return io.get(P.THRUST_LBF)
 
 
 def test_a_hold_in_slow_flight_probes_the_idle_it_never_had():
@@ -296,6 +305,8 @@ def test_a_hold_in_slow_flight_probes_the_idle_it_never_had():
     probe_t = H["time_s"][H["law_frozen_phase"] == PROBE]
     h_ft = float(np.mean(H["altitude_agl_ft"][H["law_frozen_phase"] == PROBE]))  # (the field at sea level)
     elevator_deg = float(np.mean(H["elevator_deg"][H["law_frozen_phase"] == PROBE]))  # (where the hold froze it)
-    reference = _idle_thrust_lbf("c182", h_ft, st["trim_kcas"], st["trim_gamma_idle_deg"], elevator_deg)
+    probe = H["law_frozen_phase"] == PROBE
+    tas_fps, alpha_deg = float(np.mean(H["airspeed_tas_fps"][probe])), float(np.degrees(np.mean(H["alpha_rad"][probe])))
+    reference = _idle_thrust_lbf("c182", h_ft, tas_fps, st["trim_gamma_idle_deg"], alpha_deg, elevator_deg)
     assert probe_t[-1] - probe_t[0] >= 4.0
     assert st["trim_idle_thrust_lbf"] == pytest.approx(reference, abs=6.0)
