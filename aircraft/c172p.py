@@ -46,4 +46,11 @@ SPEC = AircraftSpec(
                              path_float_short_ft=-720.0),
     idle_glides=(IdleGlide(2.0, -6.78, 83.6), IdleGlide(-2.0, -6.21, 71.1)),
     start_tas_fps=220.1,
+    # the thrust-only flare's τ: 2 s, not the c182's 3. Its climb answers a thrust request faster: a 60 lbf step
+    # at the −2° freeze's trim gives +3.90 ft/s of climb in 4 s (0.065 ft/s a lbf; the c182 at its −2° / +2°
+    # trims 0.043 / 0.045), its V/W 1.27× the c182's and its engine's thrust loop overshooting the request by 25 %
+    # (the c182's 7 %); flown with 3 s its flare cycled the throttle 0 → 0.9 every 4.5 s and floated 0.8 kft
+    # (−2° and −1° from 186 ft/s, 4,500 ft → 40 kft: +813 / +873 ft; 2.5 s: +49 ft at 2.4 ft/s; 2 s: +74 / +114 ft,
+    # 0.7 / 1.7 ft/s; 1.5 s floated +425 ft: too little thrust asked; issue 20)
+    frozen_flare_tau_s=2.0,
 )

@@ -152,6 +152,10 @@ class AircraftSpec:
     #: (``aircraft.jsbsim.identify``): where the aircraft glides and approaches; α at which no elevator within
     #: the stops trims are left out of the fit
     identification_alpha_deg: tuple[float, float] = (0.0, 10.0)
+    #: the thrust-only flare's model time constant τ (s) with the elevator frozen: the flare's law takes a thrust
+    #: step's climb, V ΔT / W, as reached in about τ (``guidance.sosm_path``, ũ = V T / (W τ)); the larger τ, the
+    #: more thrust the law asks per foot of error
+    frozen_flare_tau_s: float = 3.0
 
     def __post_init__(self):
         if isinstance(self.design_model, str) and self.design_model != "identified":

@@ -30,7 +30,9 @@ The elevator is stuck, the engine runs: thrust and the ailerons are all the law 
    the runway); beyond the aim point the touchdown slope goes on below the ground.
 5. The flare (below ``flare_height_ft`` on that line): Paper II's own sliding variable on
    the height, σ = ṡ + K1 s (eq. 35, s = h − h_c), with the thrust's effect on σ̇ taken through the lift:
-   ũ = V T / (W τ_flare) (a thrust step's steady climb V ΔT / W, reached in about τ_flare).
+   ũ = V T / (W τ_flare) (a thrust step's steady climb V ΔT / W, reached in about τ_flare: the aircraft's, its
+   spec's ``frozen_flare_tau_s``, 3 s on the c182, 2 s on the c172p, whose climb answers thrust faster). Below
+   ``retard_height_ft`` of the mains the throttle is closed (the retard): the touchdown without the flare's power.
 
 The longitudinal law on the path and the final is Paper II's (eqs 48–54: the super-twisting law on σ with the
 HOSM differentiator's estimate z_1 of the unknown part of σ̇), on a sliding variable of relative degree one in
@@ -116,7 +118,12 @@ class SOSMPathConfig:
     #: the flare's law (module docstring): Paper II's height σ = ṡ + K1 s, ũ = V T / (W τ_flare)
     flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.7, kappa2=0.15, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
                                        anti_windup=True)
-    flare_tau_s: float = 3.0
+    flare_tau_s: float = 3.0  # (the aircraft's: its spec's frozen_flare_tau_s)
+    #: the throttle closed below this height of the mains in the flare (an autoland's retard; the loop stops
+    #: calling the law at the first contact, so a touchdown with the flare's thrust on, ≈ 150 lbf, skipped off the
+    #: runway for 0.9 in at 0.7 ft/s on the c172p, a bounce; closed at 1 ft one c172p landing of 18 still
+    #: bounced, at 1.2 ft/s; closed at 2 ft none of them)
+    retard_height_ft: float = 2.0
     flare_height_ft: float = 100.0
     touchdown_slope: float = 0.010
     #: False with the engine out too: the lateral path (and the recovery's flaps) alone manage the glide; the path
@@ -142,6 +149,8 @@ class SOSMPathConfig:
         finite("touchdown_slope", self.touchdown_slope, lo=0.0, lo_open=True, hi=0.1)
         finite("idle_settle_s", self.idle_settle_s, lo=0.0)
         finite("idle_probe_s", self.idle_probe_s, lo=0.0, lo_open=True)
+        finite("flare_tau_s", self.flare_tau_s, lo=0.0, lo_open=True)
+        finite("retard_height_ft", self.retard_height_ft, lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -295,7 +304,20 @@ class SOSMPathLaw:
             return self._settle(t_s, state)
         if self._phase == "probe":
             return self._probe(t_s, state)
+        if self._phase == "path" and self._flaring and self.config.thrust and \
+                state.wheel_height_ft < self.config.retard_height_ft:  # the retard (SOSMPathConfig.retard_height_ft)
+            self._internals = dict(self._internals, thrust_cmd_lbf=0.0)
+            self._count_throttle(state)
+            return Command(throttle_norm=0.0, bank_deg=float(self.nav.nav.bank_cmd_rad) * RAD_TO_DEG,
+                           flaps_deg=self._flaps_deg)
         return self._fly(t_s, state)
+
+    def _count_throttle(self, s: AircraftState) -> None:
+        """A step of the path, the final or the flare: counted, and the throttle's travel since the last."""
+        self._updates += 1
+        if self._last_throttle is not None:
+            self._tv_throttle += abs(s.throttle_norm - self._last_throttle)
+        self._last_throttle = s.throttle_norm
 
     def _sample_idle(self, t_s: float, s: AircraftState) -> None:
         """The idle's thrust along the path, sampled where the throttle has been closed ``idle_settle_s``."""
@@ -464,11 +486,8 @@ class SOSMPathLaw:
         except FloatingPointError as err:
             raise LawFailure(str(err)) from None
         T += T_damp
-        self._updates += 1
+        self._count_throttle(s)
         self._saturated += int(T <= T_lo or T >= T_hi)
-        if self._last_throttle is not None:
-            self._tv_throttle += abs(s.throttle_norm - self._last_throttle)
-        self._last_throttle = s.throttle_norm
         bank = float(nv.bank_cmd_rad) * RAD_TO_DEG
         core = core.last
         self._internals = {"frozen_phase": float(PATH + int(nv.final) + int(self._flaring)), "sigma": sigma,

@@ -141,7 +141,7 @@ def _sosm_path(scenario, rate_hz: float, stuck, jsbsim: bool):
     # with the engine out too: the lateral path alone manages the glide, nothing flares (SOSMPathConfig.thrust)
     return SOSMPathLaw(SOSMPathConfig(rate_hz=rate_hz, thrust=not scenario.holds("throttle"),
                                       mains_first_pitch_deg=spec.gear.mains_first_pitch_deg,
-                                      engage_s=stuck.onset_s, **limits))
+                                      flare_tau_s=spec.frozen_flare_tau_s, engage_s=stuck.onset_s, **limits))
 
 
 # ------------------------------------------------------------------------------ sdre (Paper I)

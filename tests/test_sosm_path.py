@@ -13,7 +13,7 @@ import pytest
 from aircraft.registry import spec as aircraft_spec
 from guidance.paths import FlarePath
 from guidance.sosm import SOSMController
-from guidance.sosm_path import PATH, PROBE, SOSM_PATH_GAINS, final_length_ft, learn_trim
+from guidance.sosm_path import FLARE, PATH, PROBE, SOSM_PATH_GAINS, final_length_ft, learn_trim
 from landing.run import run_scenario
 from landing.scenario import Scenario
 
@@ -129,6 +129,11 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     flown = H["law_frozen_phase"] >= PATH
     travel = np.abs(np.diff(thr[flown])).sum() / ((flown.sum() - 1) * dt / 60.0)
     assert st["throttle_travel_per_min"] == pytest.approx(travel, rel=0.05)
+    # the retard: the flare's thrust asked until the mains are a foot above the runway, the throttle closed below
+    flare = H["law_frozen_phase"] == FLARE
+    low = flare & (H["wheel_height_ft"] < 1.0)
+    assert low.any() and (H["cmd_throttle_norm"][low] == 0.0).all()
+    assert (H["cmd_thrust_lbf"][flare & (H["wheel_height_ft"] > 2.0)] > 0.0).any()
 
 
 CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100_000.0) for a in
@@ -139,7 +144,7 @@ CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100
 @pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", CASES)
 def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
     """The six cases of Paper II on JSBSim c182 (issue 20's bounds): landed mains first at ≤ 3 ft/s, within 300 ft
-    along and 25 ft across (measured: 1.82–1.89 ft/s, −18…+71 ft, ≤ 8.2 ft)."""
+    along and 25 ft across (measured: 1.89–2.26 ft/s, −19…+63 ft, ≤ 8.2 ft)."""
     td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and abs(td.cross_error_ft) <= 25.0
@@ -152,8 +157,8 @@ def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
 def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
     """Issue 20's matrix, the part it meets: the c182 frozen at −2…+2° from the papers' cruise start, 4,500 ft, a
     runway 25 or 60 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank
-    ≤ 45° (measured: 24 of 24, 0.81–1.99 ft/s, −48…+178 ft). (The c172p's rows and the holds in the papers'
-    cruise fail: docs/notes/issue-20.md.)"""
+    ≤ 45° (measured: 24 of 24, 0.81–1.99 ft/s, −48…+178 ft). (The holds in the papers' cruise are refused, the
+    c172p's rows below: docs/notes/issue-20.md.)"""
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
                               site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=220.1))
@@ -173,6 +178,31 @@ def test_c182_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
                               site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=150.0,
+                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+
+
+#: the c172p's rows that touch the nose first: its −1° trim glides at α ≈ 3.8°, its mains touch first only above
+#: +3.52° of pitch, and a touchdown at 1.4–3.2 ft/s in the wind leaves it at +2.6…+3.0° (docs/notes/issue-20.md)
+_C172P_NOSE_FIRST = {("-1", 0.0, 40_000.0, 10.0), ("-1", 180.0, 40_000.0, 10.0)}
+_C172P_ROWS = [pytest.param(*row, marks=[pytest.mark.xfail(strict=True, reason="nose first")]
+                            if row in _C172P_NOSE_FIRST else [])
+               for row in ((stuck, bearing, distance, wind) for stuck in ("-2", "-1") for bearing in (0.0, 90.0, 180.0)
+                           for distance, wind in ((25_000.0, 0.0), (40_000.0, 0.0), (40_000.0, 10.0)))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stuck,bearing_deg,distance_ft,wind_kt", _C172P_ROWS)
+def test_c172p_nose_up_freezes_land(stuck, bearing_deg, distance_ft, wind_kt):
+    """Issue 20's matrix on the c172p where its trims land mains first (−2°: 68.6 KCAS, −1°: 71.9): from 186 ft/s
+    (110 KTAS, its cruise; from the papers' 220.1 ft/s the −2/−1° freeze zooms past 30° of pitch), 4,500 ft, runways
+    25 and 40 kft away all round, calm and 10 kt from the north (measured: 16 of 18 within the bounds, 0.65–1.73
+    ft/s, −40…+157 ft; the two of _C172P_NOSE_FIRST touch the nose first: strict xfail)."""
+    r = run_scenario(Scenario(aircraft="c172p", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
+                              site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=186.0,
                               wind_speed_kt=wind_kt, wind_from_deg=0.0))
     td = r.touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
