@@ -50,6 +50,10 @@ class SOSMLawConfig:
     recovery_k_q_per_dps: float = 0.2  # throttle per deg/s of nose-down pitch rate
     recovery_hold_s: float = 30.0  # flaps fully out at least this long
     recovery_stage_s: float = 40.0  # then 10 deg for this long, then 0, then settle this long
+    #: instead of that schedule, the flaps up once the zoom tops (the pitch rate below zero after the first
+    #: second): each flap step re-trims the frozen surface, and raised while the nose falls from the zoom's top the
+    #: retraction's nose-up moment works against the fall instead of starting a phugoid of its own (issue 20)
+    recovery_flaps_until_peak: bool = False
 
     def __post_init__(self):
         finite("rate_hz", self.rate_hz, lo=1.0, hi=1000.0)
@@ -60,8 +64,9 @@ class SOSMLawConfig:
 class FreezeRecovery:
     """The freeze transient's recovery (ours, not the paper's): a pitch damper on the throttle (power when the
     nose drops), and flaps out if the freeze is nose-up enough to zoom past 30° (measured on JSBSim c182: −2°
-    from 220.1 ft/s reaches 54° pitch at idle, 22° with flaps 30), then flaps 10, 0. Done once the schedule has
-    run and the pitch rate is below 1 deg/s. ``config``: the ``recovery_*`` fields of :class:`SOSMLawConfig`.
+    from 220.1 ft/s reaches 54° pitch at idle, 22° with flaps 30), then flaps 10, 0 (or, with
+    ``recovery_flaps_until_peak``, up as soon as the zoom tops). Done once the schedule has run and the pitch rate
+    is below 1 deg/s. ``config``: the ``recovery_*`` fields of :class:`SOSMLawConfig`.
     ``unload_bank_deg``: if given, a zoom is also unloaded by bank: that bank while the pitch is above
     ``unload_pitch_deg[0]`` until it is below ``unload_pitch_deg[1]`` (else wings as the plant holds them)."""
 
@@ -73,7 +78,7 @@ class FreezeRecovery:
     def reset(self, state: AircraftState) -> None:
         self.t0_s = state.time_s
         self.flaps_used = state.elevator_deg <= 0.0
-        self.unloading = False
+        self.unloading = self.topped = False
 
     def step(self, t_s: float, state: AircraftState) -> tuple[Command, bool]:
         """The command at ``t_s`` and whether the recovery is done."""
@@ -83,7 +88,11 @@ class FreezeRecovery:
         # Latched: the surface reaches its frozen angle a moment after onset.
         self.flaps_used = self.flaps_used or state.elevator_deg <= 0.0
         thr = min(max(-c.recovery_k_theta_per_deg * th - c.recovery_k_q_per_dps * q, 0.0), 1.0)
-        if self.flaps_used:
+        if self.flaps_used and c.recovery_flaps_until_peak:
+            self.topped = self.topped or (dt >= 1.0 and q < 0.0)
+            flaps = 0.0 if self.topped else c.recovery_flaps_deg
+            done = dt >= c.recovery_hold_s
+        elif self.flaps_used:
             flaps = (c.recovery_flaps_deg if dt < c.recovery_hold_s
                      else 10.0 if dt < c.recovery_hold_s + c.recovery_stage_s else 0.0)
             done = dt >= c.recovery_hold_s + 2 * c.recovery_stage_s

@@ -5,9 +5,12 @@ The elevator is stuck, the engine runs: thrust and the ailerons are all the law 
 4 final, 5 flare).
 
 1. ``recover``: the freeze transient (:class:`guidance.sosm_law.FreezeRecovery`: a pitch damper on the throttle,
-   flaps while a nose-up freeze zooms).
-2. ``settle``: wings level, a constant thrust (``settle_thrust_lbf``) plus the phugoid damper (below), until the
-   airspeed's spread over the last ``learn_s`` seconds is below ``settle_kcas_std``; that window's samples are
+   0.2 of full throttle a degree of nose-down pitch; flaps out while a nose-up freeze zooms, up as soon as the zoom
+   tops; the zoom unloaded by bank), at least ``recovery.recovery_hold_s`` (5 s).
+2. ``settle``: wings level, a constant thrust (``settle_thrust_lbf``; by default the thrust the recovery ended on,
+   so that nothing steps) plus a firmer phugoid damper (``settle_damping_fps``, k_d 300: the Lanchester ζ ≈ 1.4 at
+   150 ft/s, below), until the airspeed's spread over the last ``learn_s`` seconds is below ``settle_kcas_std``
+   (0.5 kt); that window's samples are
    the frozen trim, learnt from the state alone (the law is never told the angle, :func:`learn_trim`): the true
    airspeed the surface trims at, V_trim (the mean), and the drag there from the energy balance
    Ė = V (T cos α − D) / W (Ė the slope of a line fitted to E = h + V²/2g, T the measured thrust):
@@ -101,19 +104,25 @@ class SOSMPathConfig:
 
     gains: SOSMGains = SOSM_PATH_GAINS
     rate_hz: float = 60.0
-    recovery: SOSMLawConfig = field(default_factory=lambda: SOSMLawConfig(recovery=True))
+    recovery: SOSMLawConfig = field(default_factory=lambda: SOSMLawConfig(
+        recovery=True, recovery_k_theta_per_deg=0.2, recovery_flaps_until_peak=True, recovery_hold_s=5.0))
     path: PathGuidance = field(default_factory=lambda: PathGuidance(h_key_ft=800.0, energy_band_ft=60.0))
     glide_margin: float = 0.15
     speed_margin: float = 0.15
     learn_s: float = 20.0
-    settle_thrust_lbf: float = 100.0  # the settle phase's thrust about which the damper works
-    settle_kcas_std: float = 1.0  # the phugoid taken as damped when the window's airspeed spread is below this
+    #: the settle's thrust about which the damper works (None: the thrust the recovery ended on; a fixed 100 lbf
+    #: stepped the thrust there and started a phugoid of its own)
+    settle_thrust_lbf: float | None = None
+    #: the phugoid taken as damped when the window's airspeed spread is below this (KCAS; 1.0 ended a c172p
+    #: hold's settle on its first window, its idle glide learnt −6.61° against the long settle's −5.80°; 0.5: −6.04°)
+    settle_kcas_std: float = 0.5
     settle_max_s: float = 120.0
     #: the idle's thrust is sampled only once the throttle has been closed this long (s): the engine's spool-down
     #: (JSBSim c182 at 85 KCAS: 215 → 53 lbf in 2 s, 37 at 3.5 s; counted earlier, a 0.5 s closing read 108 lbf)
     idle_settle_s: float = 3.5
     idle_probe_s: float = 1.0  # the idle probe's sampling after that (module docstring, phase 2)
     phugoid_damping_fps: float = 100.0  # k_d: thrust −k_d m θ̇ (module docstring)
+    settle_damping_fps: float | None = 300.0  # k_d in the settle (None: phugoid_damping_fps): the transient's end
     speed_ref_tau_s: float = 30.0  # the reference speed's time constant (module docstring)
     #: the flare's law (module docstring): Paper II's height σ = ṡ + K1 s, ũ = V T / (W τ_flare)
     flare_gains: SOSMGains = SOSMGains(K1=0.3, kappa1=0.7, kappa2=0.15, nu1=0.5, nu2=0.2, r_h=7, L_h=0.5,
@@ -299,6 +308,9 @@ class SOSMPathLaw:
             self._internals = dict(self._recovery.internals, frozen_phase=float(RECOVER))
             if done:
                 self._phase, self._t_settle = "settle", t_s
+                self._settle_lbf = self.config.settle_thrust_lbf
+                if self._settle_lbf is None:
+                    self._settle_lbf = max(state.thrust_lbf, 0.0)
             return cmd
         if self._phase == "settle":
             return self._settle(t_s, state)
@@ -335,10 +347,10 @@ class SOSMPathLaw:
         """After the recovery: flaps up if it used them (else the flaps are left alone)."""
         return 0.0 if self._recovery.flaps_used else None
 
-    def _phugoid_damper_lbf(self, s: AircraftState) -> float:
+    def _phugoid_damper_lbf(self, s: AircraftState, k_d_fps: float | None = None) -> float:
         """The thrust that damps the phugoid: −k_d m θ̇ (θ̇ = q cos φ − r sin φ; power when the path turns down)."""
         theta_dot = s.q_radps * math.cos(s.phi_rad) - s.r_radps * math.sin(s.phi_rad)
-        return -self.config.phugoid_damping_fps * s.mass_slug * theta_dot
+        return -(self.config.phugoid_damping_fps if k_d_fps is None else k_d_fps) * s.mass_slug * theta_dot
 
     def _settle(self, t_s: float, state: AircraftState) -> Command:
         """After the recovery: wings level, a constant thrust and the phugoid damper, until the window's airspeed
@@ -353,7 +365,7 @@ class SOSMPathLaw:
                     return self._probe(t_s, state)
                 self._start_path(state)
                 return self._fly(t_s, state)
-        T = max(c.settle_thrust_lbf + self._phugoid_damper_lbf(state), 0.0) if c.thrust else None
+        T = max(self._settle_lbf + self._phugoid_damper_lbf(state, c.settle_damping_fps), 0.0) if c.thrust else None
         self._internals = {"frozen_phase": float(SETTLE), "thrust_cmd_lbf": math.nan if T is None else T}
         return Command(thrust_lbf=T, bank_deg=0.0, flaps_deg=self._flaps_deg)
 

@@ -144,7 +144,7 @@ CASES = [("+2", a, 50_000.0) for a in (4000.0, 4500.0, 5000.0)] + [("-2", a, 100
 @pytest.mark.parametrize("stuck,altitude_ft,downrange_ft", CASES)
 def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
     """The six cases of Paper II on JSBSim c182 (issue 20's bounds): landed mains first at ≤ 3 ft/s, within 300 ft
-    along and 25 ft across (measured: 1.89–2.26 ft/s, −19…+63 ft, ≤ 8.2 ft)."""
+    along and 25 ft across (measured: 1.85–2.38 ft/s, +7…+152 ft, ≤ 8.9 ft)."""
     td = _case("c182", stuck, altitude_ft, downrange_ft).touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and abs(td.cross_error_ft) <= 25.0
@@ -157,7 +157,7 @@ def test_paper2_cases_land_on_target(stuck, altitude_ft, downrange_ft):
 def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
     """Issue 20's matrix, the part it meets: the c182 frozen at −2…+2° from the papers' cruise start, 4,500 ft, a
     runway 25 or 60 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank
-    ≤ 45° (measured: 24 of 24, 0.81–1.99 ft/s, −48…+178 ft). (The holds in the papers' cruise are refused, the
+    ≤ 45° (measured: 24 of 24, 0.83–2.36 ft/s, −44…+121 ft). (The holds in the papers' cruise are refused, the
     c172p's rows below: docs/notes/issue-20.md.)"""
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
@@ -174,7 +174,7 @@ def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
 def test_c182_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
     """Issue 20's holds where the jam leaves a landable trim: level flight at 150 ft/s (84 KCAS, power on), the
     surface frozen where it is 30 or 120 s later (+2.0°: the law is not told), a runway 40 kft away all round,
-    calm and 10 kt from the north (measured: 12 of 12, 1.46–2.26 ft/s, −37…+62 ft, bank ≤ 34.6°)."""
+    calm and 10 kt from the north (measured: 12 of 12, 1.47–2.25 ft/s, −25…+54 ft, bank ≤ 31.4°)."""
     r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
                               site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=150.0,
@@ -184,8 +184,52 @@ def test_c182_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
     assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
 
 
+def _climb_per_lbf(aircraft, stuck, airspeed_fps, step_lbf=60.0, settle_s=200.0, after_s=4.0):
+    """The climb rate a thrust request's step adds ``after_s`` later, a lbf (ft/s/lbf), at the frozen trim: the
+    plant alone (its thrust loop, no law), wings level, settled ``settle_s`` on 120 lbf with a phugoid damper, the
+    request then held and stepped by ``step_lbf`` 5 s later; the difference from the same flight unstepped."""
+    from core.state import Command
+    from landing.run import build_plant
+
+    def climb(step):
+        plant = build_plant(Scenario(aircraft=aircraft, impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
+                                     guidance="path", altitude_ft=4500.0, downrange_ft=40_000.0,
+                                     airspeed_fps=airspeed_fps))
+        try:
+            held = None
+            while True:
+                s = plant.state()
+                if s.time_s < settle_s:
+                    theta_dot = s.q_radps * math.cos(s.phi_rad) - s.r_radps * math.sin(s.phi_rad)
+                    plant.command(Command(thrust_lbf=max(120.0 - 100.0 * s.mass_slug * theta_dot, 0.0),
+                                          bank_deg=0.0, flaps_deg=0.0))
+                else:
+                    held = s.thrust_lbf if held is None else held
+                    stepped = step and s.time_s >= settle_s + 5.0
+                    plant.command(Command(thrust_lbf=held + (step_lbf if stepped else 0.0), bank_deg=0.0,
+                                          flaps_deg=0.0))
+                    if s.time_s >= settle_s + 5.0 + after_s:
+                        return -s.sink_rate_fps
+                plant.advance(2)
+        finally:
+            plant.close()
+
+    return (climb(True) - climb(False)) / step_lbf
+
+
+@pytest.mark.slow
+def test_the_c172p_climbs_faster_on_thrust_than_the_c182_so_its_flare_tau_is_shorter():
+    """The spec's ``frozen_flare_tau_s`` (c172p 2 s, c182 3 s: the flare's model takes a thrust step's climb as
+    reached in τ): the c172p's climb 4 s after a thrust step at its −2° trim is more than 1.3× the c182's at its
+    −2° and +2° trims (measured 0.065 against 0.043 / 0.045 ft/s a lbf)."""
+    c172p = _climb_per_lbf("c172p", "-2", 186.0)
+    c182 = max(_climb_per_lbf("c182", "-2", 220.1), _climb_per_lbf("c182", "+2", 220.1))
+    assert c172p > 1.3 * c182 > 0.0
+    assert aircraft_spec("c172p").frozen_flare_tau_s < aircraft_spec("c182").frozen_flare_tau_s
+
+
 #: the c172p's rows that touch the nose first: its −1° trim glides at α ≈ 3.8°, its mains touch first only above
-#: +3.52° of pitch, and a touchdown at 1.4–3.2 ft/s in the wind leaves it at +2.6…+3.0° (docs/notes/issue-20.md)
+#: +3.52° of pitch, and a touchdown at 1.8–3.1 ft/s in the wind leaves it at +2.6…+2.8° (docs/notes/issue-20.md)
 _C172P_NOSE_FIRST = {("-1", 0.0, 40_000.0, 10.0), ("-1", 180.0, 40_000.0, 10.0)}
 _C172P_ROWS = [pytest.param(*row, marks=[pytest.mark.xfail(strict=True, reason="nose first")]
                             if row in _C172P_NOSE_FIRST else [])
@@ -198,11 +242,33 @@ _C172P_ROWS = [pytest.param(*row, marks=[pytest.mark.xfail(strict=True, reason="
 def test_c172p_nose_up_freezes_land(stuck, bearing_deg, distance_ft, wind_kt):
     """Issue 20's matrix on the c172p where its trims land mains first (−2°: 68.6 KCAS, −1°: 71.9): from 186 ft/s
     (110 KTAS, its cruise; from the papers' 220.1 ft/s the −2/−1° freeze zooms past 30° of pitch), 4,500 ft, runways
-    25 and 40 kft away all round, calm and 10 kt from the north (measured: 16 of 18 within the bounds, 0.65–1.73
-    ft/s, −40…+157 ft; the two of _C172P_NOSE_FIRST touch the nose first: strict xfail)."""
+    25 and 40 kft away all round, calm and 10 kt from the north (measured: 16 of 18 within the bounds, 0.34–1.33
+    ft/s, +68…+213 ft; the two of _C172P_NOSE_FIRST touch the nose first: strict xfail)."""
     r = run_scenario(Scenario(aircraft="c172p", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
                               site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=186.0,
+                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+
+
+_C172P_HOLD_ROWS = [pytest.param(*row, marks=[pytest.mark.xfail(strict=True, reason="305 ft long")]
+                                 if row == (30, 90.0, 10.0) else [])
+                    for row in ((onset, bearing, wind) for onset in (30, 120) for bearing in (0.0, 90.0, 180.0)
+                                for wind in (0.0, 10.0))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("onset_s,bearing_deg,wind_kt", _C172P_HOLD_ROWS)
+def test_c172p_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
+    """The c172p's holds where the jam leaves a trim it lands mains first: level flight at 115 ft/s (64 KCAS, power
+    on), the surface frozen where it is 30 or 120 s later (the trim 67.5 KCAS, not told to the law), 40 kft all
+    round, calm and 10 kt from the north (measured: 11 of 12, 1.15–2.24 ft/s, +184…+295 ft; one 305 ft long: strict
+    xfail). From 150 ft/s (83 KCAS) the frozen trim touches the nose first (docs/notes/issue-20.md)."""
+    r = run_scenario(Scenario(aircraft="c172p", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
+                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=115.0,
                               wind_speed_kt=wind_kt, wind_from_deg=0.0))
     td = r.touchdown
     assert td.outcome == "landed" and td.first_contact == "main", td
@@ -222,7 +288,7 @@ def test_a_jam_in_cruise_is_refused_in_flight_as_no_trimmable_landing():
 def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
     """Both at once: no throttle is commanded (none refused), the lateral path alone spends the height at the
     zero-thrust glide it learns, the site is reached on the centreline, and the touchdown is judged as it is (no
-    flare is possible: measured, nose first at 93 KCAS and 11.1 ft/s, 1.6 kft short)."""
+    flare is possible: measured, nose first at 93 KCAS and 23.1 ft/s, 2.7 kft short)."""
     r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:2", "engine-out"), controller="sosm",
                               guidance="path", altitude_ft=4500.0, downrange_ft=40_000.0))
     td = r.touchdown
@@ -264,13 +330,46 @@ def test_a_trim_that_lands_nose_first_is_stated_and_flown():
 
 def test_a_runway_beyond_the_frozen_glide_with_the_engine_out_is_stated_before_the_touchdown_short():
     """Engine out and the elevator frozen at −2°: the recovery's flaps and the glide leave a runway 30 kft behind
-    out of reach; the law says so when it plans (measured: 28.7 kft short, nose first)."""
+    out of reach; the law says so when it plans (measured: 16.2 kft short, nose first)."""
     r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:-2", "engine-out"), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=180.0, site_distance_ft=30_000.0,
                               downrange_ft=30_000.0))
     notes = [text for _t, text in r.events if text.startswith("law: ")]
     assert any("beyond the frozen glide" in text for text in notes), notes
     assert not r.touchdown.on_runway
+
+
+def _last_exit_periods(H, x, tol):
+    """When ``x`` last left ±``tol`` of its settled value (its mean over the 5 s before the path) before the path,
+    in phugoid periods from the freeze, T = π √2 V / g at the settled speed (Lanchester's)."""
+    t, phase = H["time_s"], H["law_frozen_phase"]
+    t_path = t[np.argmax(phase >= PATH)]
+    pre = (t > t_path - 5.0) & (t < t_path)
+    V = float(np.mean(H["airspeed_tas_fps"][pre]))
+    period = math.pi * math.sqrt(2.0) * V / 32.174
+    out = np.where((np.abs(x - np.mean(x[pre])) > tol) & (t < t_path))[0]
+    return (t[out[-1]] if out.size else 0.0) / period
+
+
+@pytest.mark.parametrize("stuck,periods", [("+2", 1.0), ("-2", 2.0)])
+def test_the_freeze_transient_is_damped_within_its_periods(stuck, periods):
+    """Issue 20's freeze transient, from 220.1 ft/s at 4,500 ft: the pitch back within ±2° and the airspeed within
+    ±2 kt of their settled values within one phugoid period for the nose-down freeze (measured 0.44 / 0.73) and two
+    for the nose-up one, whose zoom needs the flaps (1.56 / 1.73; with the flaps raised on a schedule, 30° for 30 s,
+    10° for 40 s, 7.3 / 7.1). The flaps come up when the zoom tops, the pitch below the judge's 30° throughout."""
+    r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
+                              guidance="path", altitude_ft=4500.0, downrange_ft=50_000.0, airspeed_fps=220.1,
+                              t_max_s=90.0))
+    H = r.history
+    assert (H["law_frozen_phase"] >= PATH).any()
+    assert _last_exit_periods(H, np.degrees(H["theta_rad"]), 2.0) < periods
+    assert _last_exit_periods(H, H["airspeed_kcas"], 2.0) < periods
+    t, q, flaps = H["time_s"], H["q_radps"], H["cmd_flaps_deg"]
+    assert np.degrees(H["theta_rad"]).max() < 30.0
+    if stuck == "-2":  # the flaps out while the nose rises (once the surface is at its stop, a moment after the
+        # onset), up from the zoom's top (the pitch rate's first fall after the first second)
+        top = t[int(np.argmax((t >= 1.0) & (q < 0.0)))]
+        assert (flaps[(t > 0.5) & (t < top - 0.1)] == 30.0).all() and (flaps[t > top + 0.1] == 0.0).all()
 
 
 def test_affine_sosm_takes_over_an_applied_control_without_a_step():
