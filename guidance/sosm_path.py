@@ -159,6 +159,10 @@ class SOSMPathConfig:
         finite("idle_settle_s", self.idle_settle_s, lo=0.0)
         finite("idle_probe_s", self.idle_probe_s, lo=0.0, lo_open=True)
         finite("flare_tau_s", self.flare_tau_s, lo=0.0, lo_open=True)
+        if self.settle_thrust_lbf is not None:
+            finite("settle_thrust_lbf", self.settle_thrust_lbf, lo=0.0)
+        if self.settle_damping_fps is not None:
+            finite("settle_damping_fps", self.settle_damping_fps, lo=0.0)
         finite("retard_height_ft", self.retard_height_ft, lo=0.0)
 
 
