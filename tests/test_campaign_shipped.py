@@ -17,7 +17,7 @@ CAMPAIGNS = Path(__file__).resolve().parents[1] / "campaigns"
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper1_engine_out", "paper2_cases", "dispersion", "aero_uncertainty", "wind",
-                                  "dispersion_path"])
+                                  "dispersion_path", "frozen_elevator"])
 def test_shipped_campaign_runs_completely_without_errors(name, tmp_path):
     camp = load_campaign(CAMPAIGNS / f"{name}.toml")
     stats = run_campaign(camp, tmp_path, workers=2, progress=False)
