@@ -96,3 +96,9 @@ def test_cli_reproduces(tmp_path):
     assert (tmp_path / "paper2_summary.csv").exists()
     assert len(list(tmp_path.glob("paper2_paper_case1_fig*.png"))) == 6
     assert len(list(tmp_path.glob("paper2_abs_case2_fig*.png"))) == 6
+    # and the six cases on JSBSim's c182 beside them (issue 20): landed, mains first, within the issue's bounds
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "jsbsim" / "paper2_jsbsim_cases.csv")))
+    assert len(rows) == 6 and {r["outcome"] for r in rows} == {"landed"}
+    assert all(float(r["sink_fps"]) <= 3.0 and abs(float(r["along_error_ft"])) <= 300.0 for r in rows)

@@ -342,14 +342,63 @@ def run_all(variants=tuple(VARIANTS), steps=None) -> dict[tuple[str, int], list[
     return out
 
 
-def reproduce(out_dir: Path) -> str:
-    """Fly §4.1's six cases for each variant; write figures, histories and summary CSV."""
+#: §4.1's cases as JSBSim scenarios: (case, stuck elevator, target downrange ft)
+JSBSIM_CASES = ((1, "+2", 50_000.0), (2, "-2", 100_000.0))
+
+
+def reproduce_jsbsim(out_dir: Path, steps=None) -> str:
+    """§4.1's six cases on JSBSim's c182 (issue 20): Paper II's SOSM + HOSM on the throttle flying the 3-D path
+    (``landing fly --controller sosm --guidance path``), the frozen trim learnt in flight; the table beside the
+    paper's design-model numbers, and ``paper2_jsbsim_cases.csv`` (written whole or not at all). ``steps``: a
+    :class:`landing.progress.Cases` reporter told of each flight."""
+    from core.files import write_rows_csv
+    from landing.progress import NO_CASES
+    from landing.run import run_scenario
+    from landing.scenario import Scenario
+
+    steps = steps or NO_CASES
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for case, stuck, target_ft in JSBSIM_CASES:
+        for h0 in ALTITUDES_FT:
+            with steps.case(f"JSBSim c182, case {case}, from {h0:.0f} ft"):
+                r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",),
+                                          controller="sosm", guidance="path", altitude_ft=h0, downrange_ft=target_ft,
+                                          airspeed_fps=220.1))
+            td, st = r.touchdown, r.law_stats
+            rows.append({"case": case, "h0_ft": h0, "target_downrange_ft": target_ft, "outcome": td.outcome,
+                         "reason": td.reason, "first_contact": td.first_contact, "sink_fps": td.sink_rate_fps,
+                         "along_error_ft": td.along_error_ft, "cross_error_ft": td.cross_error_ft,
+                         "max_bank_deg": td.max_bank_deg, "trim_kcas": st.get("trim_kcas", math.nan),
+                         "trim_gamma_idle_deg": st.get("trim_gamma_idle_deg", math.nan),
+                         "throttle_travel_per_min": st.get("throttle_travel_per_min", math.nan),
+                         "paper_sink_fps": PAPER_SINK_FPS[case]})
+    write_rows_csv(out / "paper2_jsbsim_cases.csv", rows)
+    lines = ["# Paper II's cases on JSBSim c182 (the SOSM + HOSM on the throttle, the 3-D path, issue 20)", "",
+             "| case | h0 ft | outcome | sink ft/s (paper: design model) | along ft | across ft | largest bank ° "
+             "| trim learnt: KCAS, idle glide ° | throttle travel / min |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['case']} | {r['h0_ft']:.0f} | {r['outcome']} ({r['first_contact']}) | "
+                     f"{r['sink_fps']:.2f} ({r['paper_sink_fps']:g}) | {r['along_error_ft']:+.0f} | "
+                     f"{r['cross_error_ft']:+.1f} | {r['max_bank_deg']:.1f} | {r['trim_kcas']:.1f}, "
+                     f"{r['trim_gamma_idle_deg']:.2f} | {r['throttle_travel_per_min']:.2f} |")
+    return "\n".join(lines)
+
+
+def reproduce(out_dir: Path, jsbsim: bool = True) -> str:
+    """Fly §4.1's six cases for each variant; write figures, histories and summary CSV. With ``jsbsim`` (the
+    default of ``landing paper II``) also the six on JSBSim's c182 into ``out_dir/jsbsim``
+    (:func:`reproduce_jsbsim`)."""
     from landing.progress import cases
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    with cases("paper II", len(VARIANTS) * 2 * len(ALTITUDES_FT)) as steps:
+    n_jsbsim = len(JSBSIM_CASES) * len(ALTITUDES_FT) if jsbsim else 0
+    with cases("paper II", len(VARIANTS) * 2 * len(ALTITUDES_FT) + n_jsbsim) as steps:
         results = run_all(steps=steps)
+        jsbsim_text = reproduce_jsbsim(out / "jsbsim", steps=steps) if jsbsim else None
     rows = []
     for (variant, case), rs in results.items():
         _figures(out, variant, case, rs)
@@ -378,4 +427,5 @@ def reproduce(out_dir: Path) -> str:
     lines += ["", "variants: paper = eq. (42) with sin θ; abs = |sin θ| in (42); flare = abs + flare "
               "path (100 ft, touchdown slope 0.015) + C_T,max 0.04 + anti-windup + K1 0.02. "
               "Figures and CSVs in " + str(out)]
-    return "\n".join(lines)
+    design = "\n".join(lines)
+    return design if jsbsim_text is None else design + "\n\n" + jsbsim_text
