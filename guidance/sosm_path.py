@@ -70,7 +70,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from core.errors import InputError, LawFailure, finite
+from core.errors import LawFailure, finite
 from core.jit import as_record, fields_of
 from core.state import AircraftState, Command, LandingTarget
 from core.units import G0_FPS2, RAD_TO_DEG
