@@ -11,10 +11,11 @@ no energy (``short_plans``), whatever the wind estimate's last digits.
 import math
 
 import numpy as np
+import pytest
 
 from core.jit import as_record, fields_of, record
 from guidance import glide_path as G
-from guidance.navigation import NAV, nav_update
+from guidance.navigation import NAV, final_ground_factor, nav_update
 
 V, BANK, G0 = 135.0, 25.0, 32.174
 TAN_S, TAN_T = math.tan(math.radians(5.5)), math.tan(math.radians(7.0))
@@ -86,3 +87,15 @@ def test_a_replan_on_the_loop_never_trades_the_plan_for_one_with_no_energy():
                 short += int(nv.short_plans)
     assert due == 494 and kept >= 10  # the jump is there, and the plan was kept across it
     assert short == 0, f"{short} of {due} replans on the loop found no energy ({kept} kept)"
+
+
+def test_the_finals_ground_factor_is_the_ground_speed_over_the_airspeed_along_the_runway():
+    # wind "towards" in the track frame (north, east); a runway heading east: 20 ft/s towards the east is a
+    # tailwind (the final 1.2 times as long over the ground at 100 ft/s), towards the west a headwind (0.8),
+    # towards the north a crosswind (1.0); a sign or a sin/cos swap flips or mixes these
+    east = math.pi / 2.0
+    assert final_ground_factor(100.0, (0.0, 20.0), east) == pytest.approx(1.2)
+    assert final_ground_factor(100.0, (0.0, -20.0), east) == pytest.approx(0.8)
+    assert final_ground_factor(100.0, (20.0, 0.0), east) == pytest.approx(1.0)
+    assert final_ground_factor(100.0, (-20.0, 0.0), 0.0) == pytest.approx(0.8)  # a runway north, a headwind
+    assert final_ground_factor(100.0, (0.0, -90.0), east) == 0.3  # (held within 0.3…2)

@@ -14,6 +14,7 @@ from aircraft.registry import spec as aircraft_spec
 from guidance.paths import FlarePath
 from guidance.sosm import SOSMController
 from guidance.sosm_path import FLARE, PATH, PROBE, SOSM_PATH_GAINS, final_length_ft, learn_trim
+from landing.loop import LAW_EVENT
 from landing.run import run_scenario
 from landing.scenario import Scenario
 
@@ -97,6 +98,19 @@ def _case(aircraft, stuck, altitude_ft, downrange_ft, **kw):
                                  airspeed_fps=220.1, **kw))
 
 
+def _lands_at_site(aircraft, impairment, bearing_deg, distance_ft, airspeed_fps, wind_kt=0.0):
+    """Fly ``impairment`` from 4,500 ft at ``airspeed_fps`` to a runway ``distance_ft`` away at ``bearing_deg``
+    (along the bearing), the wind ``wind_kt`` from the north; assert issue 20's bounds: landed mains first, sink
+    ≤ 3 ft/s, within 300 ft along, bank ≤ 45°."""
+    r = run_scenario(Scenario(aircraft=aircraft, impairments=(impairment,), controller="sosm", guidance="path",
+                              altitude_ft=4500.0, site_bearing_deg=bearing_deg, site_distance_ft=distance_ft,
+                              downrange_ft=distance_ft, airspeed_fps=airspeed_fps, wind_speed_kt=wind_kt,
+                              wind_from_deg=0.0))
+    td = r.touchdown
+    assert td.outcome == "landed" and td.first_contact == "main", td
+    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+
+
 def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     """Paper II case 1 (δe +2°, 50 kft from 4,500 ft), refused straight ahead (the idle glide reaches 59 kft):
     the path burns the height, thrust holds it, the flare is thrust's (issue 20's bounds); the trim learnt in
@@ -111,7 +125,7 @@ def test_paper2_case1_from_4500ft_lands_on_the_path_and_learns_the_trim():
     assert st["trim_gamma_idle_deg"] == pytest.approx(gamma, abs=0.1)  # (measured −5.17; −5.06 with the spool-down)
     assert st["trim_kcas"] == pytest.approx(kcas, abs=4.0)
     assert st["first_plan_dogleg_ft"] > 0.0 or st["first_plan_loops"] > 0  # the path is longer than the glide
-    assert not [text for _t, text in r.events if text.startswith("law: ")]  # nothing to warn of
+    assert not [text for _t, text in r.events if text.startswith(LAW_EVENT)]  # nothing to warn of
     # the throttle in steady flight (the glide wings level for the last 20 s): total variation below 0.5 of full
     # travel a minute (issue 20; measured 0.30, and 0.56 over all the wings-level glide with the roll-outs' transients)
     H = r.history
@@ -159,12 +173,7 @@ def test_c182_freeze_angle_by_site_calm(stuck, bearing_deg, distance_ft):
     runway 25 or 60 kft away ahead, abeam and behind, calm: landed mains first at ≤ 3 ft/s within 300 ft, bank
     ≤ 45° (measured: 24 of 24, 0.83–2.36 ft/s, −44…+121 ft). (The holds in the papers' cruise are refused, the
     c172p's rows below: docs/notes/issue-20.md.)"""
-    r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
-                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
-                              site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=220.1))
-    td = r.touchdown
-    assert td.outcome == "landed" and td.first_contact == "main", td
-    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+    _lands_at_site("c182", f"elevator-stuck:{stuck}", bearing_deg, distance_ft, 220.1)
 
 
 @pytest.mark.slow
@@ -175,13 +184,7 @@ def test_c182_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
     """Issue 20's holds where the jam leaves a landable trim: level flight at 150 ft/s (84 KCAS, power on), the
     surface frozen where it is 30 or 120 s later (+2.0°: the law is not told), a runway 40 kft away all round,
     calm and 10 kt from the north (measured: 12 of 12, 1.47–2.25 ft/s, −25…+54 ft, bank ≤ 31.4°)."""
-    r = run_scenario(Scenario(aircraft="c182", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
-                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
-                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=150.0,
-                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
-    td = r.touchdown
-    assert td.outcome == "landed" and td.first_contact == "main", td
-    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+    _lands_at_site("c182", f"elevator-stuck:hold@{onset_s}", bearing_deg, 40_000.0, 150.0, wind_kt)
 
 
 def _climb_per_lbf(aircraft, stuck, airspeed_fps, step_lbf=60.0, settle_s=200.0, after_s=4.0):
@@ -244,13 +247,7 @@ def test_c172p_nose_up_freezes_land(stuck, bearing_deg, distance_ft, wind_kt):
     (110 KTAS, its cruise; from the papers' 220.1 ft/s the −2/−1° freeze zooms past 30° of pitch), 4,500 ft, runways
     25 and 40 kft away all round, calm and 10 kt from the north (measured: 16 of 18 within the bounds, 0.34–1.33
     ft/s, +68…+213 ft; the two of _C172P_NOSE_FIRST touch the nose first: strict xfail)."""
-    r = run_scenario(Scenario(aircraft="c172p", impairments=(f"elevator-stuck:{stuck}",), controller="sosm",
-                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
-                              site_distance_ft=distance_ft, downrange_ft=distance_ft, airspeed_fps=186.0,
-                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
-    td = r.touchdown
-    assert td.outcome == "landed" and td.first_contact == "main", td
-    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+    _lands_at_site("c172p", f"elevator-stuck:{stuck}", bearing_deg, distance_ft, 186.0, wind_kt)
 
 
 _C172P_HOLD_ROWS = [pytest.param(*row, marks=[pytest.mark.xfail(strict=True, reason="305 ft long")]
@@ -266,13 +263,7 @@ def test_c172p_hold_in_slow_flight_lands(onset_s, bearing_deg, wind_kt):
     on), the surface frozen where it is 30 or 120 s later (the trim 67.5 KCAS, not told to the law), 40 kft all
     round, calm and 10 kt from the north (measured: 11 of 12, 1.15–2.24 ft/s, +184…+295 ft; one 305 ft long: strict
     xfail). From 150 ft/s (83 KCAS) the frozen trim touches the nose first (docs/notes/issue-20.md)."""
-    r = run_scenario(Scenario(aircraft="c172p", impairments=(f"elevator-stuck:hold@{onset_s}",), controller="sosm",
-                              guidance="path", altitude_ft=4500.0, site_bearing_deg=bearing_deg,
-                              site_distance_ft=40_000.0, downrange_ft=40_000.0, airspeed_fps=115.0,
-                              wind_speed_kt=wind_kt, wind_from_deg=0.0))
-    td = r.touchdown
-    assert td.outcome == "landed" and td.first_contact == "main", td
-    assert td.sink_rate_fps <= 3.0 and abs(td.along_error_ft) <= 300.0 and td.max_bank_deg <= 45.0
+    _lands_at_site("c172p", f"elevator-stuck:hold@{onset_s}", bearing_deg, 40_000.0, 115.0, wind_kt)
 
 
 def test_a_jam_in_cruise_is_refused_in_flight_as_no_trimmable_landing():
@@ -296,7 +287,7 @@ def test_engine_out_and_elevator_frozen_fly_the_lateral_path_and_are_judged():
     assert r.plant_stats["refused_throttle_writes"] == 0
     assert abs(td.cross_error_ft) < 25.0 and abs(td.along_error_ft) < 3_000.0
     assert r.law_stats["trim_idle_thrust_lbf"] == pytest.approx(0.0, abs=5.0)  # a dead engine
-    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    notes = [text for _t, text in r.events if text.startswith(LAW_EVENT)]
     assert any("no flare" in text for text in notes)  # the reason stated before the touchdown
 
 
@@ -323,7 +314,7 @@ def test_a_trim_that_lands_nose_first_is_stated_and_flown():
     r = run_scenario(Scenario(aircraft="c172p", impairments=("elevator-stuck:1",), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=90.0, site_distance_ft=40_000.0,
                               downrange_ft=40_000.0))
-    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    notes = [text for _t, text in r.events if text.startswith(LAW_EVENT)]
     assert len(notes) == 1 and "nose-first" in notes[0] and "3.5 deg" in notes[0]
     assert r.touchdown.first_contact in ("nose", "both") or r.touchdown.outcome == "crash"
 
@@ -334,7 +325,7 @@ def test_a_runway_beyond_the_frozen_glide_with_the_engine_out_is_stated_before_t
     r = run_scenario(Scenario(aircraft="c182", impairments=("elevator-stuck:-2", "engine-out"), controller="sosm",
                               guidance="path", altitude_ft=4500.0, site_bearing_deg=180.0, site_distance_ft=30_000.0,
                               downrange_ft=30_000.0))
-    notes = [text for _t, text in r.events if text.startswith("law: ")]
+    notes = [text for _t, text in r.events if text.startswith(LAW_EVENT)]
     assert any("beyond the frozen glide" in text for text in notes), notes
     assert not r.touchdown.on_runway
 
