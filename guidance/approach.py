@@ -41,6 +41,7 @@ from aircraft.longitudinal import LongitudinalAircraft
 from aircraft.spec import FlapSetting
 from core.jit import kernel, record, record_dtype
 from core.units import KT_TO_FPS
+from guidance.roots import RTOL, brentq_for
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,54 @@ def polar_gamma_mean(pp, rho, U_lo, U_hi, num):
         U = U_hi if i == num - 1 else i * step + U_lo
         total += polar_gamma(pp, rho, U)
     return total / num
+
+
+@kernel
+def polar_min_drag_speed(pp, rho, n):
+    """The true airspeed of the shallowest steady glide at density rho and load factor n (the polar's minimum-drag
+    speed, turning): tan(−γ) = n C_D / C_L is least where C_D / C_L is, at C_L* = √(C_Dmin / K + C_Lmd²), which
+    the glide carries at U* = √(2 n W cos γ* / (ρ S C_L*)), cos γ* = 1 / √(1 + y*²), y* = n C_D(C_L*) / C_L*."""
+    CL = math.sqrt(pp.CD_min / pp.K + pp.CL_min_drag * pp.CL_min_drag)
+    y = n * (pp.CD_min + pp.K * (CL - pp.CL_min_drag) ** 2) / CL
+    return math.sqrt(2.0 * n * pp.weight_lbf / (rho * pp.wing_area_ft2 * CL * math.sqrt(1.0 + y * y)))
+
+
+@kernel
+def _polar_residual(U, args):
+    """γ(U) − γ_c on the polar at load factor n; args = (polar, ρ, γ_c, n)."""
+    pp, rho, gamma_c, n = args
+    return polar_gamma_turn(pp, rho, U, n) - gamma_c
+
+
+_brentq_polar = brentq_for(_polar_residual)
+
+
+@kernel
+def polar_speed_for_gamma(pp, rho, gamma_c, n, U_lo, U_hi, back_side, prefer_slow):
+    """(status, U): the true airspeed in [U_lo, U_hi] at which the polar glides at γ_c (load factor n), or the
+    speed of the band nearest to it; status 0, or brentq's failure (:mod:`guidance.roots`).
+
+    The glide is shallowest at the minimum-drag speed U* (:func:`polar_min_drag_speed`) and steepens both ways:
+    faster on the front side, slower on the back side, where speed-for-path control reverses. So: asked for
+    a glide shallower than the band's shallowest, U* (within the band); steeper than its steepest, the steeper
+    end; else the root on the side that has one, on the back side if both have and ``prefer_slow`` (a final
+    flown near its approach speed), on the front side if not. ``back_side`` False: the band is taken as front
+    side only, its slow end as its shallowest glide (the flap table's glide bands start at the minimum-drag speed
+    or above: Paper I's straight-ahead law, which flies only those, chooses as it always has)."""
+    U_s = polar_min_drag_speed(pp, rho, n) if back_side else U_lo
+    U_s = U_lo if U_s < U_lo else (U_hi if U_s > U_hi else U_s)
+    g_s = polar_gamma_turn(pp, rho, U_s, n) - gamma_c
+    if g_s <= 0.0:  # even the shallowest glide of the band is as steep as asked, or steeper
+        return 0, U_s
+    g_lo = polar_gamma_turn(pp, rho, U_lo, n) - gamma_c
+    g_hi = polar_gamma_turn(pp, rho, U_hi, n) - gamma_c
+    back, front = g_lo < 0.0, g_hi < 0.0  # a side whose end glides steeper than asked has the root
+    if not (back or front):  # every glide of the band is shallower than asked: the steeper end
+        return 0, (U_lo if g_lo < g_hi else U_hi)
+    args = (pp, rho, gamma_c, n)
+    if back and (prefer_slow or not front):
+        return _brentq_polar(args, U_lo, U_s, g_lo, g_s, 1e-3, RTOL, 100)
+    return _brentq_polar(args, U_s, U_hi, g_s, g_hi, 1e-3, RTOL, 100)
 
 
 @dataclass(frozen=True)

@@ -171,7 +171,8 @@ class PathGuidance:
     the end of this final. Flying (:func:`nav_step`): replanned every ``replan_s`` when the energy leaves
     ±``energy_band_ft``; L1 guidance of period ``L1_period_s`` and damping ``L1_damping``; the bank within
     ``bank_max_deg``, ``bank_low_deg`` below ``low_height_ft``, ``bank_flare_deg`` in the flare; the wind estimated
-    with time constant ``wind_tau_s``.
+    with time constant ``wind_tau_s``. ``flaps_max_deg``: the most flap the planner may choose for the final (None:
+    any setting of the table); a stuck flap is flown where it is stuck.
     """
 
     h_key_ft: float = 800.0  # the final starts here, so that it is stabilized by 500 ft
@@ -188,6 +189,7 @@ class PathGuidance:
     glide_margin_kt: float = 0.0
     loops_max: int = 40
     float_short_ft: float = 0.0
+    flaps_max_deg: float | None = None
 
     def __post_init__(self):
         for name in ("h_key_ft", "bank_plan_deg", "bank_max_deg", "bank_low_deg", "bank_flare_deg", "replan_s",
@@ -196,6 +198,8 @@ class PathGuidance:
         finite("glide_margin_kt", self.glide_margin_kt, lo=0.0)
         finite("energy_band_ft", self.energy_band_ft, lo=0.0)
         finite("float_short_ft", self.float_short_ft, lo=-1000.0, hi=1000.0)
+        if self.flaps_max_deg is not None:
+            finite("flaps_max_deg", self.flaps_max_deg, lo=0.0)
         if not self.bank_plan_deg <= self.bank_max_deg < 90.0:
             raise InputError("bank_plan_deg", self.bank_plan_deg, f"at most bank_max_deg = {self.bank_max_deg} < 90")
 
@@ -206,7 +210,7 @@ class PathGuidance:
                          h_flare_ft=flare_height_ft, bank_plan_deg=self.bank_plan_deg,
                          glide_margin_kt=self.glide_margin_kt, loops_max=self.loops_max,
                          wind_ne_fps=measured_wind(state, target), float_short_ft=self.float_short_ft,
-                         explain=explain)
+                         flaps_max_deg=self.flaps_max_deg, explain=explain)
 
 
 def reset_nav(nav: np.ndarray, guidance: PathGuidance, plan: PathPlan, t_s: float, flare_height_ft: float) -> None:
@@ -328,14 +332,14 @@ def plan_path(polars: dict, flaps: tuple, state, target, *, flaps_deg: float | N
               h_flare_ft: float, bank_plan_deg: float, glide_margin_kt: float, loops_max: int,
               energy_margin: float = 0.08, speed_margin: float = 0.15,
               wind_ne_fps: tuple[float, float] = (0.0, 0.0), float_short_ft: float = 0.0,
-              explain: bool = True) -> PathPlan | str:
+              flaps_max_deg: float | None = None, explain: bool = True) -> PathPlan | str:
     """The 3-D plan from ``state`` to ``target``'s runway, or why there is none (a string with the numbers).
 
     The glide is planned clean (in ``flaps_deg`` if given: a stuck flap) at its slowest glide speed plus
     ``glide_margin_kt`` (the turns at ``bank_plan_deg``) to the final of each flap setting (only ``flaps_deg`` if
-    given; :func:`guidance.approach.final_approach` from ``h_key_ft``), whose flap comes at the key point; of the
-    settings that reach, the one with the fewest loops (then the least flap) is flown: little excess energy is
-    burnt with flap, much in loops. ``wind_ne_fps``: the wind known before flight (the plan in flight
+    given; :func:`guidance.approach.final_approach` from ``h_key_ft``; with no more flap than ``flaps_max_deg`` if
+    given), whose flap comes at the key point; of the settings that reach, the one with the fewest loops (then the
+    least flap) is flown: little excess energy is burnt with flap, much in loops. ``wind_ne_fps``: the wind known before flight (the plan in flight
     uses the estimate).
 
     Margins: the path is sized to spend ``1 / (1 + energy_margin)`` of the energy the polar says it costs, so
@@ -350,11 +354,13 @@ def plan_path(polars: dict, flaps: tuple, state, target, *, flaps_deg: float | N
     along the runway's bearing from the aircraft: the farthest the same runway could be and still be planned."""
     options_kw = dict(flaps_deg=flaps_deg, h_key_ft=h_key_ft, h_flare_ft=h_flare_ft, bank_plan_deg=bank_plan_deg,
                       glide_margin_kt=glide_margin_kt, loops_max=loops_max, energy_margin=energy_margin,
-                      speed_margin=speed_margin, wind_ne_fps=wind_ne_fps, float_short_ft=float_short_ft)
+                      speed_margin=speed_margin, wind_ne_fps=wind_ne_fps, float_short_ft=float_short_ft,
+                      flaps_max_deg=flaps_max_deg)
     field = target.field_elevation_ft
     E0_of = lambda g: state.wheel_height_ft + state.airspeed_tas_fps ** 2 / (2.0 * g)  # noqa: E731
     x, y, psi_air = frame_inputs(state, target)
-    settings = [f for f in flaps if flaps_deg is None or f.flaps_deg == flaps_deg]
+    settings = [f for f in flaps if (f.flaps_deg == flaps_deg if flaps_deg is not None
+                                     else flaps_max_deg is None or f.flaps_deg <= flaps_max_deg)]
     candidates = {}
     glide = settings[0] if flaps_deg is not None else flaps[0]  # the glide clean, unless the flap is held elsewhere
     for margin, speed_kt in ((energy_margin, glide_margin_kt), (0.0, 0.0)):  # with the margins, else at the edge

@@ -11,7 +11,11 @@ Glide (until E ≤ E_key or past the key point): the energy line from (x, E) to 
 γ_c = −atan((E − E_key)/(x_key − x)); the planning polar gives the speed in the setting's band that glides
 at γ_c. The key point moves with the speed the final will start from (decelerating from U to V_app on the
 final spends energy at the polar's mean glide angle over [V_app, U], never less than V_app's own).
-Final: the approach speed V_app (stabilized; the path as the polar predicted it).
+Final: the approach speed V_app (stabilized; the path as the polar predicted it). On the 3-D path (guidance
+"path"): the glide's speed band closes to the final's over the last ``key_taper_ft`` of path before the key point,
+and the final is an energy line to the gate flown in V_app −3/+12 kt, a band mostly below the polar's minimum-drag
+speed, where a steeper glide is a slower one (:func:`guidance.approach.polar_speed_for_gamma` takes the side);
+there its reference speed rises at most ``final_speed_rate_kt_s`` (a faster reference first sinks faster).
 
 The speed U_c fixes the reference equilibrium glide x_r = [U_c, α_r, 0, h, γ_r + α_r]: with adaptation,
 solved on the design model **plus the observer's estimate Ê** (eqs 4–9, bases [1, α] in U̇ and
@@ -50,7 +54,8 @@ from core.jit import as_record, fields_of, kernel, record, record_dtype, slots
 from core.state import AircraftState, Command, LandingTarget
 from core.units import DEG_TO_RAD, KT_TO_FPS, RAD_TO_DEG
 from guidance import riccati
-from guidance.approach import POLAR, ApproachPlan, plan_approach, polar_density, polar_gamma_mean, polar_gamma_turn
+from guidance.approach import (POLAR, ApproachPlan, plan_approach, polar_density, polar_gamma_mean,
+                               polar_speed_for_gamma)
 from guidance.navigation import NAV, PathGuidance, PathPlan, nav_inputs, nav_stats, nav_step, reset_nav
 from guidance.observer import estimate, observer_dtype, observer_record, observer_step
 from guidance.roots import RTOL, brentq_for
@@ -64,7 +69,7 @@ N_W = sum(OBSERVER_SIZES)
 #: the SDRE's 3-D path: its final's flare floats less than the flap table's float_ft (measured on straight finals):
 #: its touchdowns fell 187 ft short of the aim point (median of 65 c182 landings, 3000/5000 ft, sites all round,
 #: 2026-12-21, before this correction)
-SDRE_PATH_GUIDANCE = PathGuidance(float_short_ft=187.0)
+SDRE_PATH_GUIDANCE = PathGuidance(flaps_max_deg=10.0)
 
 #: the 3-D final's speed band closes its fast end below this main-wheel height (ft)
 FINAL_TAPER_FT = 300.0
@@ -122,6 +127,8 @@ class SDREPathConfig:
     path: PathGuidance = None  # the 3-D path's options (guidance "path"); None: SDRE_PATH_GUIDANCE
     final_slow_kt: float = 3.0  # the 3-D path's final: its speed band about V_app (within the stabilized −5/+15)
     final_fast_kt: float = 12.0
+    key_taper_ft: float = 3000.0  # the glide's band closes to the final's over this much path before the key point
+    final_speed_rate_kt_s: float = 1.0  # the final's reference speed rises at most this fast (falls freely)
 
     def __post_init__(self):
         choice("guidance", self.guidance, GUIDANCE)
@@ -131,6 +138,8 @@ class SDREPathConfig:
             raise InputError("path", self.path, "a guidance.navigation.PathGuidance")
         finite("final_slow_kt", self.final_slow_kt, lo=0.0)
         finite("final_fast_kt", self.final_fast_kt, lo=0.0)
+        finite("key_taper_ft", self.key_taper_ft, lo=0.0)
+        finite("final_speed_rate_kt_s", self.final_speed_rate_kt_s, lo=0.0)
         for name in ("Q_diag", "flare_Q_diag", "K2_diag"):
             v = getattr(self, name)
             if len(v) != 5:
@@ -167,7 +176,9 @@ LAW = record_dtype([
     ("v_app_kcas", float), ("v_glide_min_kcas", float), ("v_glide_max_kcas", float), ("v_fe_kcas", float),
     ("rho_fin", float), ("x_key_ft", float),
     # the 3-D path's final (guidance "path"): an energy line to the gate flown in [V_app − slow, V_app + fast]
-    ("final_line", bool), ("app_slow_kt", float), ("app_fast_kt", float),
+    # (the glide's band closing to it over key_taper_ft before the key point; its speed rising at most final_rate)
+    ("final_line", bool), ("app_slow_kt", float), ("app_fast_kt", float), ("key_taper_ft", float),
+    ("final_rate_fps2", float),
     # memory
     ("t_last_s", float), ("u_last_rad", float), ("flaring", bool), ("final", bool), ("sink_i", float),
     ("theta0", float), ("tau_flare", float), ("de0", float), ("alpha_f", float), ("has_ref", bool),
@@ -225,13 +236,6 @@ def learned_E(L, o, z, alpha, q):
 
 
 @kernel
-def _polar_residual(U, args):
-    """γ(U) − γ_c on the planning polar at load factor n; args = (polar, ρ, γ_c, n)."""
-    pp, rho, gamma_c, n = args
-    return polar_gamma_turn(pp, rho, U, n) - gamma_c
-
-
-@kernel
 def _glide_residual(a, args):
     """U(α) − U_r of the learned glide: the design model plus Ê at (α, q = 0) at load factor n; args = (model, ρ,
     L, o, U_r, n)."""
@@ -240,7 +244,6 @@ def _glide_residual(a, args):
     return glide_speed(mp, rho, a, L.E_hat[0], L.E_hat[1], L.E_hat[2], 30, n) - U_r
 
 
-_brentq_polar = brentq_for(_polar_residual)
 _brentq_glide = brentq_for(_glide_residual)
 
 
@@ -375,23 +378,35 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
         else:  # the energy line to the key point
             gamma_c = -math.atan2(E - L.E_key_ft, max(x_key - X, 300.0))
             v_lo, v_hi = L.v_glide_min_kcas, L.v_glide_max_kcas
+            if L.final_line and L.key_taper_ft > 0.0:
+                # on the 3-D path the band's fast end closes in to the final's over the last key_taper_ft of path:
+                # the aircraft reaches the key point at a speed its final can fly, with any energy left over as
+                # height (which the replans turn into path) rather than as 20-30 kt of speed the final's band
+                # cannot take off (a 20 kt headwind's final was entered at 92 KCAS and landed 673 ft long)
+                f_k = (x_key - X) / L.key_taper_ft
+                f_k = 0.0 if f_k < 0.0 else (1.0 if f_k > 1.0 else f_k)
+                v_top = L.v_app_kcas + L.app_fast_kt
+                if v_hi > v_top:
+                    v_hi = v_top + f_k * (v_hi - v_top)
+                v_lo = min(v_lo, v_hi)
         if flaps_pending:  # slow down to extend the flap
             v_hi = max(v_lo, min(v_hi, L.v_fe_kcas - 5.0))
         rho = density(mp, x[3])
         sqrt_sigma = math.sqrt(rho / mp.rho0_slug_ft3)  # KCAS → TAS
         U_lo, U_hi = v_lo * KT_TO_FPS / sqrt_sigma, v_hi * KT_TO_FPS / sqrt_sigma
-        # the speed in [U_lo, U_hi] at which the planning polar glides at γ_c (front side: faster is steeper)
+        # the speed in [U_lo, U_hi] at which the planning polar glides at γ_c; on the 3-D path on either side of
+        # its minimum-drag speed (the final's band, V_app −3/+12 kt, lies mostly below it: there slower is
+        # steeper; of two such speeds the final takes the slower), straight ahead on its front side as before
         rho_p = polar_density(pp, x[3] + L.field_elevation_ft)
-        g_lo = polar_gamma_turn(pp, rho_p, U_lo, n_load) - gamma_c
-        g_hi = polar_gamma_turn(pp, rho_p, U_hi, n_load) - gamma_c
-        if g_lo <= 0.0:  # even the slowest glide of the band is steeper than asked
-            U_c = U_lo
-        elif g_hi >= 0.0:  # even the fastest is shallower
-            U_c = U_hi
-        else:
-            st, U_c = _brentq_polar((pp, rho_p, gamma_c, n_load), U_lo, U_hi, g_lo, g_hi, 1e-3, RTOL, 100)
-            if st:
-                return 6
+        st, U_c = polar_speed_for_gamma(pp, rho_p, gamma_c, n_load, U_lo, U_hi, L.final_line, final and L.final_line)
+        if st:
+            return 6
+        if final and L.final_line and L.final_rate_fps2 > 0.0 and L.has_ref and dt > 0:
+            # below the minimum-drag speed a faster reference first pitches the nose down and sinks faster: on the
+            # final the reference speed rises at most final_rate (falls freely), and not at all by the gate
+            fade = (hw - L.h_flare_ft) / (FINAL_TAPER_FT - L.h_flare_ft)
+            fade = 0.0 if fade < 0.0 else (1.0 if fade > 1.0 else fade)
+            U_c = min(U_c, ref_U + L.final_rate_fps2 * dt * fade)
         # the (learned) equilibrium glide at U_c: its α where U(α) = U_c, or the end of [-0.08, 0.3] nearer
         args = (mp, rho, L, o, U_c, n_load)
         lo, hi = -0.08, 0.3
@@ -654,6 +669,8 @@ class SDREPathLaw:
         L.x_key_ft = plan.x_key_ft
         L.final_line = self.path_guidance
         L.app_slow_kt, L.app_fast_kt = c.final_slow_kt, c.final_fast_kt
+        L.key_taper_ft = c.key_taper_ft
+        L.final_rate_fps2 = c.final_speed_rate_kt_s * KT_TO_FPS
         self._set_setting(self._flaps_in)
         self.o.z[:5] = x
         self.o.z[5:] = 0.0

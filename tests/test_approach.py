@@ -8,12 +8,13 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import fsolve
+from scipy.optimize import brentq, fsolve, minimize_scalar
 
 from aircraft.c182 import C182
 from aircraft.longitudinal import PaperIModel
 from aircraft.spec import FlapSetting
-from guidance.approach import ApproachPlan, GlidePolar, plan_approach, tas
+from guidance.approach import (ApproachPlan, GlidePolar, plan_approach, polar_density, polar_gamma_turn,
+                               polar_min_drag_speed, polar_speed_for_gamma, tas)
 
 POLAR = GlidePolar(C182, CD_min=0.035, K=0.12, CL_min_drag=0.2)
 CONFIGS = (FlapSetting(0.0, 82.0, 125.0, 70.0, 999.0, 900.0), FlapSetting(30.0, 74.0, 105.0, 70.0, 105.0, 950.0))
@@ -33,6 +34,82 @@ def test_polar_glide_is_the_force_balance(v_kcas):
 
     CL, g = fsolve(balance, [0.5, -0.1], xtol=1e-13)
     assert POLAR.gamma_rad(h, U) == pytest.approx(g, abs=1e-9)
+
+
+@pytest.mark.parametrize("n", [1.0, 1.0 / math.cos(math.radians(25.0))])
+def test_the_min_drag_speed_is_the_shallowest_glide(n):
+    """The closed form of the shallowest glide's speed against scipy's bounded minimiser of −γ(U) (straight and in
+    a 25° turn: the turn's is faster by about √n)."""
+    pp = POLAR.record[0]
+    rho = float(polar_density(pp, 1500.0))
+    best = minimize_scalar(lambda U: -polar_gamma_turn(pp, rho, U, n), bounds=(80.0, 250.0), method="bounded",
+                           options={"xatol": 1e-6})
+    assert polar_min_drag_speed(pp, rho, n) == pytest.approx(best.x, rel=1e-5)
+
+
+# KCAS bands at 500 ft of this polar (minimum-drag speed 87 KCAS): across it (a root each side for −5.7°), the
+# glide's (82-125) and the 3-D path's final's (V_app 70 −3/+12), both mostly on one side
+ACROSS, GLIDE_BAND, FINAL_BAND = (70.0, 110.0), (82.0, 125.0), (67.0, 82.0)
+
+
+def _speeds(band_kcas, h_ft=500.0):
+    return tuple(tas(C182, h_ft, v) for v in band_kcas)
+
+
+@pytest.mark.parametrize("band,gamma_deg,prefer_slow", [
+    (ACROSS, -5.7, True), (ACROSS, -5.7, False),  # a root on each side of U*: the side asked for
+    (ACROSS, -9.0, True), (ACROSS, -3.0, True),  # steeper than the band can glide: its steeper end; shallower: U*
+    (FINAL_BAND, -6.2, True), (FINAL_BAND, -6.2, False),  # one root, below U*, whichever side is preferred
+    (FINAL_BAND, -9.0, True),  # steeper than the final's band glides: its slow end, not its fast one
+    (FINAL_BAND, -4.0, True),  # shallower: its fast end (the nearest to U*)
+    (GLIDE_BAND, -6.5, False), (GLIDE_BAND, -3.0, False), (GLIDE_BAND, -12.0, False),
+])
+def test_the_speed_for_a_glide_angle_takes_the_right_side_of_the_polar(band, gamma_deg, prefer_slow):
+    """polar_speed_for_gamma against a dense grid of the same polar and scipy's brentq on the chosen side: the
+    speed glides at γ_c where the band can (the slower root on the back side when asked, else the faster); where
+    it cannot, the band's speed nearest to it (its steepest or its shallowest glide). The old rule (front side
+    only: the band's slow end whenever it glides steeper than asked) flew the final's band at its *shallowest*
+    end when the aircraft was high."""
+    pp = POLAR.record[0]
+    rho = float(polar_density(pp, 500.0))
+    U_lo, U_hi = _speeds(band)
+    g_c = math.radians(gamma_deg)
+    st, U = polar_speed_for_gamma(pp, rho, g_c, 1.0, U_lo, U_hi, True, prefer_slow)
+    assert st == 0 and U_lo - 1e-9 <= U <= U_hi + 1e-9
+    grid = np.linspace(U_lo, U_hi, 4001)
+    g = np.array([polar_gamma_turn(pp, rho, u, 1.0) for u in grid])
+    i_s = int(np.argmax(g))  # the shallowest glide of the band
+    if g.min() > g_c:  # every glide shallower than asked: the steeper end
+        assert U == (U_lo if g[0] < g[-1] else U_hi)
+    elif g.max() < g_c:  # every glide steeper than asked: the shallowest
+        assert U == pytest.approx(grid[i_s], abs=0.05)
+    else:
+        sides = []
+        if g[0] <= g_c:  # a root on the slow side of the shallowest point
+            sides.append(brentq(lambda u: polar_gamma_turn(pp, rho, u, 1.0) - g_c, grid[0], grid[i_s]))
+        if g[-1] <= g_c:
+            sides.append(brentq(lambda u: polar_gamma_turn(pp, rho, u, 1.0) - g_c, grid[i_s], grid[-1]))
+        if band == ACROSS:
+            assert len(sides) == 2  # (the case these rows are for)
+        want = sides[0] if (prefer_slow or len(sides) == 1) else sides[-1]
+        assert U == pytest.approx(want, abs=2e-3)
+        assert polar_gamma_turn(pp, rho, U, 1.0) == pytest.approx(g_c, abs=1e-6)
+
+
+@pytest.mark.parametrize("gamma_deg", [-3.0, -5.7, -6.1, -9.0])
+def test_the_front_side_choice_is_the_straight_laws_rule(gamma_deg):
+    """``back_side`` False (Paper I's straight-ahead law, whose glide bands start at the minimum-drag speed):
+    the band's slow end where it glides steeper than asked, its fast end where that glides shallower, else the
+    root between them; written out here as the rule the law had."""
+    pp = POLAR.record[0]
+    rho = float(polar_density(pp, 500.0))
+    U_lo, U_hi = _speeds((90.0, 125.0))
+    g_c = math.radians(gamma_deg)
+    g_lo, g_hi = (polar_gamma_turn(pp, rho, u, 1.0) - g_c for u in (U_lo, U_hi))
+    want = (U_lo if g_lo <= 0.0 else U_hi if g_hi >= 0.0
+            else brentq(lambda u: polar_gamma_turn(pp, rho, u, 1.0) - g_c, U_lo, U_hi, xtol=1e-3))
+    st, U = polar_speed_for_gamma(pp, rho, g_c, 1.0, U_lo, U_hi, False, False)
+    assert st == 0 and U == pytest.approx(want, abs=2e-3)
 
 
 def test_tas_of_cas_uses_the_model_density():

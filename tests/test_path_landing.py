@@ -5,11 +5,11 @@ planner's own reach from the same start), flown by the SDRE on the 3-D path (gui
 issue's bounds: landed mains first, sink ≤ 3 ft/s, |along| ≤ 300 ft, |cross| ≤ 25 ft, bank ≤ 45°, no bank above 15°
 below 300 ft AGL but the final's small alignment (the history's bank), stabilized by 500 ft above the field.
 
-The default run flies a few sites of each kind (behind, beside, across, in a crosswind, nearer than the straight
-glide), and the baseline on the same planner; the issue's matrices are ``slow`` (``pytest -m slow
-tests/test_path_landing.py``): 110 of their 115 pass (issue 19 is open; ``docs/notes/issue-19.md`` lists the five that
-fail and why: a calm site behind and across from 3000 ft, a 20 kt headwind, a 20 kt wind from the left of the final,
-and two c172p landings in a 10 kt headwind that go in nose first).
+The default run flies a few sites of each kind (behind, beside, across, in a head- and a crosswind, nearer than
+the straight glide), and the baseline on the same planner; the issue's matrices are ``slow`` (``pytest -m slow
+tests/test_path_landing.py``): all 115 of the calm, near, wind and c172p sites pass, and 8 of Paper I's nine
+straight-ahead landings flown on the path (the ninth, 55 kft from 5000 ft, near the reach, lands 457 ft short: a
+strict xfail; ``docs/notes/issue-19.md``). Issue 19 stays open for its dispersion and cost acceptance.
 """
 
 import math
@@ -20,6 +20,7 @@ import pytest
 from landing.footprint import footprint
 from landing.run import run_scenario
 from landing.scenario import Scenario
+from landing.sdre_study import ACCEPTANCE_CASES
 
 #: the bounds of issue 19's acceptance
 SINK_FPS, ALONG_FT, CROSS_FT, BANK_DEG, LOW_FT, LOW_BANK_DEG, STABLE_BY_FT = 3.0, 300.0, 25.0, 45.0, 300.0, 15.0, 500.0
@@ -76,6 +77,8 @@ def check(result) -> None:
     pytest.param(dict(altitude_ft=8000.0, bearing_deg=0.0, distance_ft=10_000.0), id="8000ft-10kft-ahead"),
     pytest.param(dict(altitude_ft=5000.0, bearing_deg=45.0, share=0.5, wind_kt=20.0, wind_from_rel_deg=90.0),
                  id="crosswind-20kt-from-the-right"),
+    pytest.param(dict(altitude_ft=5000.0, bearing_deg=45.0, share=0.5, wind_kt=20.0, wind_from_rel_deg=0.0),
+                 id="headwind-20kt"),
 ])
 def test_lands_on_a_runway_anywhere(kw):
     _, result = fly_site(**kw)
@@ -140,6 +143,11 @@ WIND = [dict(altitude_ft=5000.0, bearing_deg=45.0, share=0.5, wind_kt=w, wind_fr
         for w in (10.0, 20.0) for d in (0.0, 180.0, 90.0, 270.0)]
 C172P = [dict(aircraft="c172p", altitude_ft=h, bearing_deg=b, share=f, wind_kt=w) for h in (3000.0, 4000.0)
          for b in (0.0, 90.0, 180.0, 270.0) for f in (0.3, 0.7) for w in (0.0, 10.0)]
+#: Paper I's nine straight-ahead acceptance landings, flown on the path (the runway straight ahead, along the track)
+NINE = [pytest.param(dict(aircraft=a, altitude_ft=h, bearing_deg=0.0, distance_ft=x),
+                     marks=[pytest.mark.xfail(strict=True, reason="near the reach (58 kft) the loops' margin is gone: "
+                                              "457 ft short, docs/notes/issue-19.md")] if x == 55_000.0 else [])
+        for a, h, x in ACCEPTANCE_CASES]
 
 
 def _id(kw):
@@ -147,7 +155,7 @@ def _id(kw):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("kw", CALM + NEAR + WIND + C172P, ids=_id)
+@pytest.mark.parametrize("kw", CALM + NEAR + WIND + C172P + NINE, ids=_id)
 def test_matrix(kw):
     _, result = fly_site(**kw)
     check(result)
