@@ -92,7 +92,13 @@ def path_to_key(r, n0, e0, psi0, k, d):
     T = math.hypot(kn - n0, ke - e0) / V
     w1, t1, p1, q1, w2, t2, p2, q2 = 0, 0.0, 0.0, 0.0, 0, 0.0, 0.0, 0.0
     wn, we, wpsi, L = n0, e0, psi0, 0.0
-    for _ in range(40):
+    # loops added to leg 2's last arc where the shortest paths have no fixed point: near the final's entry circle
+    # the shortest path to the key point jumps by a loop where the moving key point crosses the turning circle,
+    # so that T below the jump maps above it and T above it maps below (T oscillates between two values a loop's
+    # flight apart, and the path left after the iterations ends a loop's drift, 1.2 kft in 10 kt, off the key
+    # point); from the upper value the path with a loop more is consistent
+    extra = 0
+    for it in range(120):
         an, ae = kn - r.wn_fps * T, ke - r.we_fps * T  # the key point in the air mass at T
         w0, t0, p0, q0 = dubins.shortest(n0, e0, psi0, an, ae, psi_k, R)
         L0 = R * (t0 + p0 + q0)
@@ -101,12 +107,16 @@ def path_to_key(r, n0, e0, psi0, k, d):
         wn, we, wpsi = mn - d * math.sin(mpsi), me + d * math.cos(mpsi), mpsi
         w1, t1, p1, q1 = dubins.shortest(n0, e0, psi0, wn, we, wpsi, R)
         w2, t2, p2, q2 = dubins.shortest(wn, we, wpsi, an, ae, psi_k, R)
+        q2 += TWO_PI * extra
         L = R * (t1 + p1 + q1 + t2 + p2 + q2 + TWO_PI * k)
         T_new = L / V
-        done = abs(T_new - T) < 1e-4
-        T = T_new
-        if done:
+        if abs(T_new - T) < 1e-4:
             break
+        if it % 40 == 39 and extra < 2:  # no fixed point: from the upper iterate, one loop more
+            extra += 1
+            T = max(T, T_new)
+        else:
+            T = T_new
     turn = _turn_length(R, w1, t1, p1, q1) + _turn_length(R, w2, t2, p2, q2) + R * TWO_PI * k
     E = r.tan_s * (L - turn) + r.tan_t * turn
     return w1, t1, p1, q1, wn, we, wpsi, w2, t2, p2, q2, T, L, E

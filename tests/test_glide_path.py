@@ -61,6 +61,39 @@ def test_the_flown_plan_ends_on_the_key_point_on_the_runway_track(bearing_deg, r
     assert abs((track - f.rwy_psi_rad + math.pi) % (2 * math.pi) - math.pi) < 1e-6
 
 
+@pytest.mark.parametrize("wind", [(0.0, 16.9), (-16.9, 0.0), (12.0, -12.0)])
+def test_plans_made_on_the_entry_circle_in_wind_end_on_the_key_point(wind):
+    """Replans from all round the final's entry circle, in a 10 kt wind: every plan's ground path ends on the key
+    point (its closed form and the independent integration). There the shortest path to the key point jumps by a
+    loop as the moving key point crosses the turning circle, and the fixed point T = L(T)/V has no solution on
+    the shortest paths (T oscillates a loop's flight apart); before path_to_key took the consistent path with a
+    loop more, such plans ended a loop's drift off the key point (a c172p landed 2 kft short, 870 ft off the
+    centreline at the key point, in 10 kt)."""
+    rec = _rec(aim=(12_000.0, 0.0), rwy_deg=0.0)
+    r, f = rec[0], fields_of(rec)
+    assert G.plan(rec, 0.0, 0.0, 0.0, 0.0, 800.0 + 6_000.0 * TAN_S + 2_500.0, *wind) in (G.OK, G.APPROXIMATE)
+    kn, ke = G.key_ground(r)
+    worst, worst_flown = 0.0, 0.0
+    s_end = f.L_air_ft
+    for frac in np.linspace(0.02, 0.98, 25):
+        s = s_end - frac * 2.0 * math.pi * f.R_ft
+        n0, e0, psi, _ = G.ground_at(r, s)
+        _n, _e, psi_air, _ = G.air_at(r, s)
+        E = 800.0 + G.energy_to_go(r, s) + 30.0
+        for offset in (-20.0, 0.0, 20.0):
+            n, e = n0 - offset * math.sin(psi_air), e0 + offset * math.cos(psi_air)
+            re = rec.copy()
+            status = G.plan(re, 0.0, n, e, psi_air, E, *wind)
+            if status not in (G.OK, G.APPROXIMATE):
+                continue
+            fr = fields_of(re)
+            gn, ge, _trk, _ = G.ground_at(re[0], fr.L_air_ft)
+            worst = max(worst, math.hypot(gn - kn, ge - ke))
+            fn, fe = _fly(re, dt=0.2)
+            worst_flown = max(worst_flown, math.hypot(fn - kn, fe - ke))
+    assert worst < 1.0 and worst_flown < 10.0, (worst, worst_flown)
+
+
 def test_excess_energy_goes_into_loops_and_a_dogleg():
     """From 8000 ft straight at a runway 10 kft ahead: the shortest path costs ~400 ft of 7,200 above the key."""
     rec = _rec(aim=(10_000.0, 0.0), d_key=6_000.0)
