@@ -22,7 +22,8 @@ Acceptance checks (:data:`STATUS` names a failure): Newton stops when its step i
 "positive": by the inertia theorem for ``A_cl E + E A_clᵀ = G ⪰ 0`` this proves ``A_cl`` anti-stable
 (stable), i.e. that Newton found the intended ARE solution).
 
-:func:`riccati_step` is the kernel (:mod:`core.jit`); :class:`FastSDRE` is the solver a law holds: the
+:func:`riccati_step` is the kernel (:mod:`core.jit`; :func:`riccati_step_retried` tries a refused step once more
+from the unextrapolated warm start); :class:`FastSDRE` is the solver a law holds: the
 weights in scaled form, the warm start, the guards of :class:`guidance.sdre.FiniteHorizonSDRE` (τ clamped
 below ``tau_min_s``, a failed solve falls back to the last good P) and their counts. A step without a warm
 start (the first of a flight) takes ``P_ss`` from scipy's ``solve_continuous_are``; a step the kernel's
@@ -65,7 +66,7 @@ W = slots("P", "Pz", "E", "A_cl", "Az", "G", "tmp1", "tmp2", "tmp3", "res", "dP"
 #: why a solve is handed to Python (:meth:`FastSDRE.finish`): no warm start yet; the fast step's checks refused it
 COLD, REFERENCE = 1, 2
 COUNTS = ("solves", "fallbacks", "tau_clamped", "cold_starts", "compiled", "newton_iterations",
-          "reference_fallbacks")
+          "reference_fallbacks", "retries")
 
 
 def solver_dtype(n: int, m: int) -> np.dtype:
@@ -272,10 +273,27 @@ def set_tau(s, tau):
 
 
 @kernel
-def step_record(rec):
-    """:func:`riccati_step` of ``rec[0]``, then :func:`accept` if it succeeded: the entry from Python."""
-    s = rec[0]
+def riccati_step_retried(s):
+    """:func:`riccati_step`; where its checks refuse a step begun from the extrapolated warm start, once more from
+    the last accepted P_ss itself with twice the Newton iterations (counted as ``retries``). Where the SDC matrix
+    moves fast (a turn's roll-in, say) the extrapolation can overshoot into Newton's slow region or towards the
+    other ARE solution; the plain warm start then often converges, and the step stays compiled instead of going
+    to the scipy reference. The refused attempt's iterations are counted."""
     riccati_step(s)
+    if s.status != 0 and s.has_prev:
+        s.newton_iterations += s.iters
+        s.retries += 1
+        n_max = s.max_newton
+        s.has_prev, s.max_newton = False, 2 * n_max
+        riccati_step(s)
+        s.has_prev, s.max_newton = True, n_max
+
+
+@kernel
+def step_record(rec):
+    """:func:`riccati_step_retried` of ``rec[0]``, then :func:`accept` if it succeeded: the entry from Python."""
+    s = rec[0]
+    riccati_step_retried(s)
     if s.status == 0:
         accept(s)
     else:

@@ -472,7 +472,7 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
     s.solves += 1
     if not s.has_warm:
         return NEEDS_COLD
-    riccati.riccati_step(s)
+    riccati.riccati_step_retried(s)
     if s.status != 0:
         s.newton_iterations += s.iters
         return NEEDS_REFERENCE

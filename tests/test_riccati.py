@@ -163,3 +163,21 @@ def test_bad_input_falls_back_then_fails_like_the_reference(flight):
         FastSDRE(Q, R_LAW, S, variant="zero")
     with pytest.raises(ValueError, match="R must be positive definite"):
         FastSDRE(Q, -R_LAW, S)
+
+
+def test_a_step_refused_from_the_extrapolated_start_is_retried_from_the_warm_start(flight):
+    """A warm start whose extrapolation 2 P₁ − P₀ is thrown far off (the previous P_ss replaced by its negative:
+    the start is 3 P₁) makes Newton fail its checks; the step is then tried once more from P₁ itself, stays
+    compiled (no scipy hand-over) and gives the reference's P."""
+    solver = FastSDRE(Q, R_LAW, S, state_scale=SCALE)
+    for A, B, tau, _x in flight[100:102]:
+        solver.riccati(A, B, tau)
+    s = solver.s
+    assert s.has_prev
+    s.warm[1] = -s.warm[0]
+    A, B, tau, _x = flight[102]
+    got = solver.riccati(A, B, tau)
+    ref = finite_horizon_riccati(A, B, Q, R_LAW, S, tau, state_scale=SCALE)
+    st = solver.stats()
+    assert st["retries"] == 1 and st["reference_fallbacks"] == 0 and st["compiled"] == 3, st
+    assert _rel(got, ref.P) <= RTOL
