@@ -27,6 +27,9 @@ class InputError(Exception):
         self.field, self.value, self.allowed = field, value, allowed
         super().__init__(f"{field}: {value!r} is not allowed; expected {allowed}")
 
+    def __reduce__(self):  # (pickled, as from a worker process, with its three arguments: Exception's has one)
+        return type(self), (self.field, self.value, self.allowed)
+
 
 class Unreachable(Exception):
     """The target cannot be reached; ``reason`` says why and gives the reachable range."""

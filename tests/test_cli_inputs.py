@@ -210,3 +210,29 @@ def test_paper_by_number_beside_roman(tmp_path, capsys):
     f.write_text("")
     line = refusal(capsys, ["paper", "1", "--out", str(f)])  # "1" accepted; the output refused before any work
     assert line.startswith(f"landing: error: --out: '{f}'")
+
+
+def _refuse_in_a_worker(which):
+    from core.errors import InputError, Unreachable
+    if which == "input":
+        raise InputError("wind_speed_kt", -3.0, "a number in [0, 100]")
+    raise Unreachable("runway 61.2 kft away, reach 57.9 kft", (10_000.0, 57_900.0))
+
+
+@pytest.mark.parametrize("which", ["input", "unreachable"])
+def test_a_refusal_raised_in_a_worker_process_reaches_the_caller_whole(which):
+    """A worker process's InputError / Unreachable crosses the process boundary (pickled) with its fields and its
+    one line; an exception whose __init__ takes more arguments than it gives Exception would instead break the
+    whole process pool (BrokenProcessPool), losing the line."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from core.errors import InputError, Unreachable
+    with ProcessPoolExecutor(1) as ex, pytest.raises((InputError, Unreachable)) as err:
+        ex.submit(_refuse_in_a_worker, which).result()
+    if which == "input":
+        e = err.value
+        assert isinstance(e, InputError) and (e.field, e.value, e.allowed) == ("wind_speed_kt", -3.0,
+                                                                              "a number in [0, 100]")
+        assert str(e) == "wind_speed_kt: -3.0 is not allowed; expected a number in [0, 100]"
+    else:
+        assert isinstance(err.value, Unreachable) and err.value.reachable_ft == (10_000.0, 57_900.0)
