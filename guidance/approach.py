@@ -146,8 +146,8 @@ def polar_speed_for_gamma(pp, rho, gamma_c, n, U_lo, U_hi, back_side, prefer_slo
     g_s = polar_gamma_turn(pp, rho, U_s, n) - gamma_c
     if g_s <= 0.0:  # even the shallowest glide of the band is as steep as asked, or steeper
         return 0, U_s
-    g_lo = polar_gamma_turn(pp, rho, U_lo, n) - gamma_c
-    g_hi = polar_gamma_turn(pp, rho, U_hi, n) - gamma_c
+    g_lo = g_s if U_s == U_lo else polar_gamma_turn(pp, rho, U_lo, n) - gamma_c  # (front side only: U_s is U_lo)
+    g_hi = g_s if U_s == U_hi else polar_gamma_turn(pp, rho, U_hi, n) - gamma_c
     back, front = g_lo < 0.0, g_hi < 0.0  # a side whose end glides steeper than asked has the root
     if not (back or front):  # every glide of the band is shallower than asked: the steeper end
         return 0, (U_lo if g_lo < g_hi else U_hi)

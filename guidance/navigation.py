@@ -339,8 +339,8 @@ def plan_path(polars: dict, flaps: tuple, state, target, *, flaps_deg: float | N
     ``glide_margin_kt`` (the turns at ``bank_plan_deg``) to the final of each flap setting (only ``flaps_deg`` if
     given; :func:`guidance.approach.final_approach` from ``h_key_ft``; with no more flap than ``flaps_max_deg`` if
     given), whose flap comes at the key point; of the settings that reach, the one with the fewest loops (then the
-    least flap) is flown: little excess energy is burnt with flap, much in loops. ``wind_ne_fps``: the wind known before flight (the plan in flight
-    uses the estimate).
+    least flap) is flown: little excess energy is burnt with flap, much in loops. ``wind_ne_fps``: the wind known
+    before flight (the plan in flight uses the estimate).
 
     Margins: the path is sized to spend ``1 / (1 + energy_margin)`` of the energy the polar says it costs, so
     that flown on plan the law glides a little steeper than the polar at the planned speed and keeps, by slowing

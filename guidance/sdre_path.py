@@ -66,9 +66,10 @@ STATE_SCALE = (100.0, 0.1, 0.1, 1000.0, 0.1)
 OBSERVER_ROWS, OBSERVER_SIZES = (0, 1, 2), (2, 3, 3)
 N_W = sum(OBSERVER_SIZES)
 
-#: the SDRE's 3-D path: its final's flare floats less than the flap table's float_ft (measured on straight finals):
-#: its touchdowns fell 187 ft short of the aim point (median of 65 c182 landings, 3000/5000 ft, sites all round,
-#: 2026-12-21, before this correction)
+#: the SDRE's 3-D path: the final with no more than 10 deg of flap (on a 20 deg final the clean design model's
+#: reference alpha is 4-5 deg off the aircraft's, the law flies 5-7 kt fast and sinks past 1,000 fpm); the flap
+#: table's float as it is (a 187 ft correction fitted to the final flown on the wrong side of the polar is gone:
+#: the calm sites' median along error is +44 ft without it; docs/notes/issue-19.md)
 SDRE_PATH_GUIDANCE = PathGuidance(flaps_max_deg=10.0)
 
 #: the 3-D final's speed band closes its fast end below this main-wheel height (ft)
@@ -361,6 +362,9 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
     trim_fallback = False
     x_r, s = L.x_r, r.main
     ref_U, ref_a, ref_de, ref_g = L.ref[0], L.ref[1], L.ref[2], L.ref[3]
+    # the 3-D final's height ramp: 1 from FINAL_TAPER_FT up, 0 at the gate (its band and its speed rate below)
+    ramp = (hw - L.h_flare_ft) / (FINAL_TAPER_FT - L.h_flare_ft)
+    ramp = 0.0 if ramp < 0.0 else (1.0 if ramp > 1.0 else ramp)
     if not flaring:
         if final and L.final_line:  # the 3-D path's final: the energy line to the gate, in the approach band
             # (the line is over the ground, its length the final's in the wind; the glide it asks for is through
@@ -369,8 +373,7 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
             gamma_c = -math.atan2((E - L.E_gate_ft) * ratio, max(L.x_gate_ft - X, 300.0))
             # (the band's fast end closes in from FINAL_TAPER_FT to a quarter of it at the gate: a final that
             # arrives fast floats long and touches nose first, the c172p's in a headwind did at 70-75 KCAS)
-            taper = (hw - L.h_flare_ft) / (FINAL_TAPER_FT - L.h_flare_ft)
-            taper = 0.25 if taper < 0.25 else (1.0 if taper > 1.0 else taper)
+            taper = 0.25 if ramp < 0.25 else ramp
             v_lo, v_hi = L.v_app_kcas - L.app_slow_kt, L.v_app_kcas + L.app_fast_kt * taper
         elif final:  # stabilized final: the approach speed
             gamma_c = L.gamma_app_rad
@@ -404,9 +407,7 @@ def update(rec, t, U, alpha, q, h, theta, hw, X, gs, sink, flaps_pending, n_load
         if final and L.final_line and L.final_rate_fps2 > 0.0 and L.has_ref and dt > 0:
             # below the minimum-drag speed a faster reference first pitches the nose down and sinks faster: on the
             # final the reference speed rises at most final_rate (falls freely), and not at all by the gate
-            fade = (hw - L.h_flare_ft) / (FINAL_TAPER_FT - L.h_flare_ft)
-            fade = 0.0 if fade < 0.0 else (1.0 if fade > 1.0 else fade)
-            U_c = min(U_c, ref_U + L.final_rate_fps2 * dt * fade)
+            U_c = min(U_c, ref_U + L.final_rate_fps2 * dt * ramp)
         # the (learned) equilibrium glide at U_c: its α where U(α) = U_c, or the end of [-0.08, 0.3] nearer
         args = (mp, rho, L, o, U_c, n_load)
         lo, hi = -0.08, 0.3

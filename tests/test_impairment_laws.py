@@ -11,6 +11,7 @@ new impairments hold through whole flights of the laws on real JSBSim.
 """
 
 import csv
+import dataclasses
 import json
 import subprocess
 import sys
@@ -125,3 +126,25 @@ def test_every_law_flies_on_with_the_aileron_stuck(controller, altitude_ft, down
     assert r.first_contact == "main" and r.sink_rate_fps <= 3.0
     assert abs(r.bank_deg) < 5.0
     assert res.plant_stats["refused_elevator_writes"] == 0.0
+
+
+def test_the_sdre_path_planner_takes_at_most_10_deg_of_flap_unless_the_flap_is_stuck_there():
+    """The SDRE's 3-D planner (``SDRE_PATH_GUIDANCE.flaps_max_deg`` = 10): a runway 8 kft away from 5000 ft, which
+    the uncapped planner would reach with 20 deg of flap and fewer loops, is planned with no more than 10; a flap
+    stuck at 30 is still planned at 30 (the cap is the planner's choice, not the aircraft's)."""
+    s = Scenario(controller="sdre", guidance="path", altitude_ft=5000.0, site_bearing_deg=135.0,
+                 site_distance_ft=8_000.0, runway_heading_deg=135.0)
+
+    def planned_flaps(scenario, **path):
+        plant = build_plant(scenario)
+        try:
+            law = make_law(scenario, plant)
+            if path:
+                law.config = dataclasses.replace(law.config, path=dataclasses.replace(law.config.path, **path))
+            return _flaps_of(law.plan_for(plant.state(), scenario.target()))
+        finally:
+            plant.close()
+
+    assert planned_flaps(s) <= 10.0
+    assert planned_flaps(s, flaps_max_deg=None) > 10.0  # (the site this test is for)
+    assert planned_flaps(dataclasses.replace(s, impairments=(EngineCut(), FlapsStuck(30.0)))) == 30.0
